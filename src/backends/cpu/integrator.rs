@@ -1,0 +1,87 @@
+//! Steps one instance and exposes the end-of-step state and its evaluation.
+
+use super::step::rk4_step;
+use crate::model::load::StageTime;
+use crate::model::params::Params;
+use crate::model::real::Real;
+use crate::model::rhs::{evaluate_state, Eval};
+use crate::model::state::{Layout, State};
+
+/// Why an integration stopped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunError {
+    #[error(
+        "motor speed {speed:.4} rad/s at t = {t:.6} s (step {step}) is outside the measured \
+         torque table [{lo}, {hi}] rad/s"
+    )]
+    OutsideTable { t: f64, step: i64, speed: f64, lo: f64, hi: f64 },
+    #[error("the state is not finite at t = {t:.6} s (step {step}): the integration diverged")]
+    NonFinite { t: f64, step: i64 },
+}
+
+/// An instance being integrated: the state at the end of step `n` (state 0 is the initial
+/// state) and the model evaluated there, which is also the first RK4 stage of step `n + 1`.
+pub struct Integrator<'a, T: Real> {
+    params: &'a Params<T>,
+    state: State<T>,
+    eval: Eval<T>,
+    n: i64,
+}
+
+impl<'a, T: Real> Integrator<'a, T> {
+    /// Starts at state `initial` at step 0 (t = 0).
+    pub fn new(params: &'a Params<T>, initial: State<T>) -> Self {
+        let eval = evaluate_state(params, &initial, StageTime::at_step(0));
+        Integrator { params, state: initial, eval, n: 0 }
+    }
+
+    /// Advances one step.
+    pub fn step(&mut self) -> Result<(), RunError> {
+        let next = rk4_step(self.params, &self.state, self.n, &self.eval).map_err(|e| {
+            let (lo, hi) = self.table_range();
+            RunError::OutsideTable { t: self.time(), step: self.n, speed: e.speed, lo, hi }
+        })?;
+        self.n += 1;
+        self.state = next;
+        self.eval = evaluate_state(self.params, &self.state, StageTime::at_step(self.n));
+        let dim = Layout { planets: self.params.planets }.dim();
+        if !self.state.y[..dim].iter().all(|v| v.is_finite()) {
+            return Err(RunError::NonFinite { t: self.time(), step: self.n });
+        }
+        if let Some(e) = self.eval.outside_table {
+            let (lo, hi) = self.table_range();
+            return Err(RunError::OutsideTable { t: self.time(), step: self.n, speed: e.speed, lo, hi });
+        }
+        Ok(())
+    }
+
+    /// Index of the current state (0 = initial).
+    pub fn step_index(&self) -> i64 {
+        self.n
+    }
+
+    /// Time of the current state, s.
+    pub fn time(&self) -> f64 {
+        self.n as f64 * self.params.dt
+    }
+
+    pub fn state(&self) -> &State<T> {
+        &self.state
+    }
+
+    /// The model evaluated at the current state.
+    pub fn eval(&self) -> &Eval<T> {
+        &self.eval
+    }
+
+    pub fn params(&self) -> &Params<T> {
+        self.params
+    }
+
+    fn table_range(&self) -> (f64, f64) {
+        match &self.params.design.motor.table {
+            Some(t) => (t.speed[0], *t.speed.last().unwrap_or(&f64::NAN)),
+            None => (f64::NAN, f64::NAN),
+        }
+    }
+}

@@ -1,0 +1,7 @@
+//! drumdrive: reliability studies of the drum drive of a long-wall coal shearer.
+//!
+//! The physics is specified in `MODEL.md` (shared with the project); [`model`] implements it,
+//! [`backends`] integrate it.
+
+pub mod backends;
+pub mod model;

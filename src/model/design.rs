@@ -1,0 +1,266 @@
+//! The physical design of one drive: every parameter of MODEL.md section 7, grouped as in
+//! the scenario file. Plain data with serde derives (the scenario module reads it from TOML);
+//! no derived quantities live here — [`crate::model::params`] computes those.
+//!
+//! SI units throughout, angles in rad. Each field's doc gives its unit and where MODEL.md
+//! uses it.
+
+use serde::{Deserialize, Serialize};
+
+/// The motor's mechanical characteristic or dynamic model (MODEL.md §1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MotorModel {
+    /// Dynamic d-q model with four flux-linkage states (§1b).
+    Dq,
+    /// Steady-state exact T-circuit through its Thévenin equivalent (§1a).
+    Circuit,
+    /// Steady-state Kloss formula from breakdown torque and slip (§1a).
+    Kloss,
+    /// Steady-state measured torque–speed table (§1a).
+    Table,
+}
+
+/// Induction motor (MODEL.md §1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorDesign {
+    /// Which motor model drives the shaft.
+    pub model: MotorModel,
+    /// Phase rms supply voltage `U`, V (1140 V line ⇒ 658.2 V phase).
+    pub u: f64,
+    /// Supply frequency `f`, Hz.
+    pub f: f64,
+    /// Pole pairs `p` (integer).
+    pub p: u32,
+    /// Stator resistance `Rs`, Ω.
+    pub rs: f64,
+    /// Referred rotor resistance `Rr`, Ω.
+    pub rr: f64,
+    /// Stator leakage inductance `Lls`, H.
+    pub lls: f64,
+    /// Referred rotor leakage inductance `Llr`, H.
+    pub llr: f64,
+    /// Magnetising inductance `Lm`, H.
+    pub lm: f64,
+    /// Kloss breakdown torque `Mk`, N·m (default: the circuit's breakdown torque, §9).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mk: Option<f64>,
+    /// Kloss breakdown slip `sk`, 1 (default: the circuit's breakdown slip, §9).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sk: Option<f64>,
+    /// Measured characteristic for `model = "table"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub table: Option<TorqueTable>,
+}
+
+/// Measured torque–speed characteristic at the motor shaft (MODEL.md §1a, §9).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TorqueTable {
+    /// Motor shaft speeds, rad/s, strictly increasing.
+    pub speed: Vec<f64>,
+    /// Electromagnetic torque at each speed, N·m.
+    pub torque: Vec<f64>,
+}
+
+/// Motor-side shafts and the parallel stage lumped on the motor shaft (MODEL.md §4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShaftsDesign {
+    /// Motor rotor plus parallel-stage inertia on the motor shaft `Jmpe`, kg·m².
+    pub j_mpe: f64,
+    /// Parallel-stage ratio `imp` (motor speed over sun speed), 1.
+    pub i_mp: f64,
+    /// Motor-to-sun connection stiffness `kmpe`, referred to the sun side, N·m/rad.
+    pub k_mpe: f64,
+    /// Motor-to-sun connection damping `cmpe`, sun side, N·m·s/rad.
+    pub c_mpe: f64,
+    /// Carrier-to-drum shaft stiffness `kpd`, N·m/rad.
+    pub k_pd: f64,
+    /// Carrier-to-drum shaft damping `cpd`, N·m·s/rad.
+    pub c_pd: f64,
+}
+
+/// The cutting drum (MODEL.md §4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DrumDesign {
+    /// Drum inertia `Jd`, kg·m².
+    pub j: f64,
+}
+
+/// How the mesh stiffness is modelled (MODEL.md §2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StiffnessModel {
+    /// Per-pair parabolic stiffness over the contact zone: the stiffness jumps as pairs
+    /// enter and leave (the paper's case).
+    Fluctuating,
+    /// Constant mean stiffness `k̄` ("fluctuation ignored").
+    Mean,
+}
+
+/// Spur planetary stage: sun input, carrier output, ring held (MODEL.md §3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanetaryDesign {
+    /// Sun teeth `zs`.
+    pub zs: u32,
+    /// Planet teeth `zp`.
+    pub zp: u32,
+    /// Ring teeth `zr`; must equal `zs + 2·zp`.
+    pub zr: u32,
+    /// Number of planets `N`; `(zs + zr)/N` must be an integer (equal spacing).
+    pub n: u32,
+    /// Module `m`, m.
+    pub module: f64,
+    /// Pressure angle `α`, rad (20° = 0.3490658503988659).
+    pub alpha: f64,
+    /// Face width, m. Not used by the torsional model; kept for stress post-processing.
+    pub face_width: f64,
+    /// Sun–planet contact ratio `εE`; computed from the geometry (§2) when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eps_sp: Option<f64>,
+    /// Planet–ring contact ratio `εI`; computed from the geometry (§2) when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eps_pr: Option<f64>,
+    /// Mean sun–planet mesh stiffness `k̄E`, N/m.
+    pub k_sp: f64,
+    /// Mean planet–ring mesh stiffness `k̄I`, N/m.
+    pub k_pr: f64,
+    /// Mesh damping ratio `ζm`, 1: `cm = 2·ζm·sqrt(k̄·me)`.
+    pub zeta_m: f64,
+    /// Single-pair stiffness shape factor `a`, 1 (in [0, 1)).
+    pub shape_a: f64,
+    /// Tip-relief length `ξr` as a fraction of the contact zone, 1 (in [0, 0.5]).
+    pub tip_relief: f64,
+    /// Phase `γrs` of a planet's ring mesh against its sun mesh, mesh cycles.
+    #[serde(default)]
+    pub gamma_rs: f64,
+    /// Backlash `b`, m; absent: no back-side contact.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub backlash: Option<f64>,
+    /// Fluctuating (per-pair) or mean mesh stiffness.
+    pub stiffness: StiffnessModel,
+    /// Sun inertia `Js`, kg·m².
+    pub j_s: f64,
+    /// Planet inertia about its own axis `Jp`, kg·m².
+    pub j_p: f64,
+    /// Ring inertia `Jr`, kg·m².
+    pub j_r: f64,
+    /// Carrier inertia `Jc` (without the planets' masses), kg·m².
+    pub j_c: f64,
+    /// Planet mass `mp`, kg.
+    pub m_p: f64,
+    /// Ring support torsional stiffness `kθr`, N·m/rad.
+    pub k_ring: f64,
+    /// Ring support torsional damping `cθr`, N·m·s/rad.
+    pub c_ring: f64,
+}
+
+/// Which gear a tooth-error override addresses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Gear {
+    Sun,
+    Planet,
+    Ring,
+}
+
+/// Which flank of a planet tooth (MODEL.md §3: a planet tooth meets the sun on one flank and
+/// the ring on the other).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Flank {
+    Sun,
+    Ring,
+}
+
+/// Tooth profile errors (MODEL.md §2): `e_t(ξ) = f_pt[t] + f_fα[t]·sin(2πξ + φ[t])`.
+/// The defaults apply to every tooth and flank; `tooth` entries override single teeth.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ErrorsDesign {
+    /// Profile form deviation amplitude `f_fα`, m (sine amplitude, not peak-to-peak).
+    pub f_fa: f64,
+    /// Pitch deviation `f_pt`, m.
+    pub f_pt: f64,
+    /// Phase `φ` of the form deviation, rad.
+    pub phi: f64,
+    /// Per-tooth overrides.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tooth: Vec<ToothError>,
+}
+
+/// One tooth's error record overriding the defaults (MODEL.md §2, §3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToothError {
+    /// The gear.
+    pub gear: Gear,
+    /// Planet number 1…N (planets only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub planet: Option<u32>,
+    /// Tooth index 0…z−1, in the order the teeth come into mesh.
+    pub tooth: u32,
+    /// Planet flank for `f_fa` and `phi` (planets only; the pitch deviation is shared).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flank: Option<Flank>,
+    /// Pitch deviation, m (replaces the default when given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub f_pt: Option<f64>,
+    /// Form deviation amplitude, m (replaces the default when given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub f_fa: Option<f64>,
+    /// Form deviation phase, rad (replaces the default when given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phi: Option<f64>,
+}
+
+/// One load pulse of the seam hardness `h(t)` (MODEL.md §5).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PulseDesign {
+    /// Start time `tk`, s.
+    pub t: f64,
+    /// Width `wk` (start of rise to end of fall), s.
+    pub w: f64,
+    /// Amplitude `Ak` relative to `M0`, 1 (1.0 doubles the load).
+    pub a: f64,
+    /// Rise (and fall) time `τk`, s; 0 is a rectangle; at most `wk/2`.
+    #[serde(default)]
+    pub tau: f64,
+}
+
+/// Drum load (MODEL.md §5).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadDesign {
+    /// Base load torque `M0`, N·m.
+    pub m0: f64,
+    /// Speed exponent `β`, 1: 0 is a load independent of speed, 1 a constant haulage speed.
+    #[serde(default)]
+    pub beta: f64,
+    /// Pick-passing ripple amplitude `apick` relative to `M0`, 1.
+    #[serde(default)]
+    pub a_pick: f64,
+    /// Picks per drum revolution `npick`.
+    #[serde(default)]
+    pub n_pick: u32,
+    /// Load pulses.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub pulse: Vec<PulseDesign>,
+}
+
+/// The whole drive: motor, shafts, planetary stage, drum, tooth errors, load.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Design {
+    pub motor: MotorDesign,
+    pub shafts: ShaftsDesign,
+    pub drum: DrumDesign,
+    pub planetary: PlanetaryDesign,
+    pub errors: ErrorsDesign,
+    pub load: LoadDesign,
+}

@@ -1,0 +1,18 @@
+//! The physics of `../shared/MODEL.md`: pure functions and plain data, no I/O, no GPU.
+//!
+//! - [`design`]: the parameters as the scenario gives them (§7);
+//! - [`motor`], [`mesh`], [`planetary`], [`load`], [`teeth`]: the parts (§1, §2, §3, §5);
+//! - [`params`]: everything derived once per instance, in the integration precision;
+//! - [`state`], [`rhs`], [`initial`]: what the integrator carries and its right-hand side (§6).
+
+pub mod design;
+pub mod initial;
+pub mod load;
+pub mod mesh;
+pub mod motor;
+pub mod params;
+pub mod planetary;
+pub mod real;
+pub mod rhs;
+pub mod state;
+pub mod teeth;
