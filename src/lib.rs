@@ -5,3 +5,6 @@
 
 pub mod backends;
 pub mod model;
+pub mod output;
+pub mod run;
+pub mod stats;

@@ -6,6 +6,7 @@
 //! - [`state`], [`rhs`], [`initial`]: what the integrator carries and its right-hand side (§6).
 
 pub mod design;
+pub mod energy;
 pub mod initial;
 pub mod load;
 pub mod mesh;
@@ -15,4 +16,5 @@ pub mod planetary;
 pub mod real;
 pub mod rhs;
 pub mod state;
+pub mod observe;
 pub mod teeth;

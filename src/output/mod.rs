@@ -1,0 +1,3 @@
+//! Output: the time-series columns.
+
+pub mod timeseries;

@@ -1,0 +1,242 @@
+//! Per-instance statistics, accumulated step by step on end-of-step states (no time series
+//! kept): peaks, minima, drops against the steady value before the window, recovery,
+//! separations and stall (MODEL.md §9).
+
+use crate::model::mesh::MeshState;
+use crate::model::observe::Observation;
+use crate::model::planetary::MAX_PLANETS;
+
+/// The steps statistics look at: state indices `n_from ..= n_to` (state n is at `n·dt`), and
+/// the steady reference over `n_pre .. n_from` (0.1 s before the window, or all states
+/// before it if fewer; MODEL.md §9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Window {
+    pub n_pre: i64,
+    pub n_from: i64,
+    pub n_to: i64,
+}
+
+impl Window {
+    /// The window `[n_from, n_to]` with the 0.1 s reference before it, for step `dt` (s).
+    pub fn new(n_from: i64, n_to: i64, dt: f64) -> Self {
+        let pre_steps = (0.1 / dt).round() as i64;
+        Window { n_pre: (n_from - pre_steps).max(0), n_from, n_to }
+    }
+}
+
+/// A running maximum (or minimum) that keeps the first step reaching it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extreme {
+    pub value: f64,
+    pub step: i64,
+    /// Which planet (0-based) for mesh forces, 0 otherwise.
+    pub index: usize,
+}
+
+impl Extreme {
+    fn offer_max(slot: &mut Option<Extreme>, value: f64, step: i64, index: usize) {
+        if slot.is_none_or(|e| value > e.value) {
+            *slot = Some(Extreme { value, step, index });
+        }
+    }
+    fn offer_min(slot: &mut Option<Extreme>, value: f64, step: i64) {
+        if slot.is_none_or(|e| value < e.value) {
+            *slot = Some(Extreme { value, step, index: 0 });
+        }
+    }
+}
+
+/// Means over the steady reference before the window.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Steady {
+    pub count: u64,
+    pub motor_speed: f64,
+    pub drum_speed: f64,
+    pub motor_torque: f64,
+    pub sun_torque: f64,
+    /// Mean over the steps and planets.
+    pub sp_force: f64,
+    pub pr_force: f64,
+    pub current_amp: f64,
+    pub isd: f64,
+}
+
+impl Steady {
+    fn add(&mut self, o: &Observation, planets: usize) {
+        self.count += 1;
+        self.motor_speed += o.motor_speed;
+        self.drum_speed += o.drum_speed;
+        self.motor_torque += o.motor_torque;
+        self.sun_torque += o.sun_torque;
+        self.sp_force += o.sp[..planets].iter().sum::<f64>() / planets as f64;
+        self.pr_force += o.pr[..planets].iter().sum::<f64>() / planets as f64;
+        if let Some(c) = o.currents {
+            self.current_amp += c.amp;
+            self.isd += c.d;
+        }
+    }
+
+    /// The sums divided by the count; `None` when the reference is empty.
+    fn means(&self) -> Option<Steady> {
+        (self.count > 0).then(|| {
+            let n = self.count as f64;
+            Steady {
+                count: self.count,
+                motor_speed: self.motor_speed / n,
+                drum_speed: self.drum_speed / n,
+                motor_torque: self.motor_torque / n,
+                sun_torque: self.sun_torque / n,
+                sp_force: self.sp_force / n,
+                pr_force: self.pr_force / n,
+                current_amp: self.current_amp / n,
+                isd: self.isd / n,
+            }
+        })
+    }
+}
+
+/// Counts separations: a pair going from contact (`δj > 0`) to no contact while inside the
+/// zone (MODEL.md §9). Pairs are followed across steps by the cycle in which they entered.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SeparationTracker {
+    last: Option<MeshState<()>>,
+}
+
+impl SeparationTracker {
+    /// Number of pairs of `now` that were in contact at the previous step end and are not now,
+    /// though still in the zone. Remembers `now`.
+    pub fn update<T: Copy>(&mut self, now: &MeshState<T>) -> u32 {
+        let mut events = 0;
+        if let Some(prev) = self.last {
+            let shift = now.cycle - prev.cycle;
+            for j in 0..8i64 {
+                let in_zone = now.in_zone >> j & 1 == 1;
+                let contact = now.contact >> j & 1 == 1;
+                let jp = j - shift;
+                if in_zone && !contact && (0..8).contains(&jp) && prev.contact >> jp & 1 == 1 {
+                    events += 1;
+                }
+            }
+        }
+        self.last = Some(MeshState { force: (), cycle: now.cycle, in_zone: now.in_zone, contact: now.contact });
+        events
+    }
+}
+
+/// The statistics of one instance over its window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InstanceStats {
+    pub window: Window,
+    pub planets: usize,
+    /// Breakdown slip `sk` of the characteristic in use.
+    pub sk: f64,
+    steady_sums: Steady,
+    pub peak_sp: Option<Extreme>,
+    pub peak_pr: Option<Extreme>,
+    pub min_motor_speed: Option<Extreme>,
+    pub min_drum_speed: Option<Extreme>,
+    pub peak_motor_torque: Option<Extreme>,
+    pub peak_sun_torque: Option<Extreme>,
+    pub peak_current_amp: Option<Extreme>,
+    pub peak_isd: Option<Extreme>,
+    /// First step after the motor-speed minimum back within 10 % of the drop.
+    recovery_step: Option<i64>,
+    pub separations_sp: u64,
+    pub separations_pr: u64,
+    /// First step in the window whose slip exceeds `sk`.
+    pub stall_step: Option<i64>,
+    trackers_sp: [SeparationTracker; MAX_PLANETS],
+    trackers_pr: [SeparationTracker; MAX_PLANETS],
+}
+
+impl InstanceStats {
+    pub fn new(window: Window, planets: usize, sk: f64) -> Self {
+        InstanceStats {
+            window,
+            planets,
+            sk,
+            steady_sums: Steady::default(),
+            peak_sp: None,
+            peak_pr: None,
+            min_motor_speed: None,
+            min_drum_speed: None,
+            peak_motor_torque: None,
+            peak_sun_torque: None,
+            peak_current_amp: None,
+            peak_isd: None,
+            recovery_step: None,
+            separations_sp: 0,
+            separations_pr: 0,
+            stall_step: None,
+            trackers_sp: [SeparationTracker::default(); MAX_PLANETS],
+            trackers_pr: [SeparationTracker::default(); MAX_PLANETS],
+        }
+    }
+
+    /// Takes the state at index `n` (0 = initial), observed as `o`, with its mesh states.
+    pub fn record<T: Copy>(&mut self, n: i64, o: &Observation, sp: &[MeshState<T>], pr: &[MeshState<T>]) {
+        let w = self.window;
+        let (mut sep_sp, mut sep_pr) = (0, 0);
+        for k in 0..self.planets {
+            sep_sp += self.trackers_sp[k].update(&sp[k]);
+            sep_pr += self.trackers_pr[k].update(&pr[k]);
+        }
+        if n >= w.n_pre && n < w.n_from {
+            self.steady_sums.add(o, self.planets);
+        }
+        if n < w.n_from || n > w.n_to {
+            return;
+        }
+        if n > 0 {
+            self.separations_sp += sep_sp as u64;
+            self.separations_pr += sep_pr as u64;
+        }
+        for k in 0..self.planets {
+            Extreme::offer_max(&mut self.peak_sp, o.sp[k], n, k);
+            Extreme::offer_max(&mut self.peak_pr, o.pr[k], n, k);
+        }
+        let before = self.min_motor_speed;
+        Extreme::offer_min(&mut self.min_motor_speed, o.motor_speed, n);
+        if self.min_motor_speed != before {
+            self.recovery_step = None;
+        } else if self.recovery_step.is_none() {
+            if let (Some(reference), Some(min)) = (self.steady_sums.means(), self.min_motor_speed) {
+                let ref_speed = reference.motor_speed;
+                if o.motor_speed >= ref_speed - 0.1 * (ref_speed - min.value) {
+                    self.recovery_step = Some(n);
+                }
+            }
+        }
+        Extreme::offer_min(&mut self.min_drum_speed, o.drum_speed, n);
+        Extreme::offer_max(&mut self.peak_motor_torque, o.motor_torque, n, 0);
+        Extreme::offer_max(&mut self.peak_sun_torque, o.sun_torque, n, 0);
+        if let Some(c) = o.currents {
+            Extreme::offer_max(&mut self.peak_current_amp, c.amp, n, 0);
+            Extreme::offer_max(&mut self.peak_isd, c.d, n, 0);
+        }
+        if self.stall_step.is_none() && n > 0 && o.slip > self.sk {
+            self.stall_step = Some(n);
+        }
+    }
+
+    /// Means over the steady reference; `None` when the window starts at step 0.
+    pub fn steady(&self) -> Option<Steady> {
+        self.steady_sums.means()
+    }
+
+    /// Steady motor speed minus the minimum in the window, rad/s.
+    pub fn motor_speed_drop(&self) -> Option<f64> {
+        Some(self.steady()?.motor_speed - self.min_motor_speed?.value)
+    }
+
+    /// Steady drum speed minus the minimum in the window, rad/s.
+    pub fn drum_speed_drop(&self) -> Option<f64> {
+        Some(self.steady()?.drum_speed - self.min_drum_speed?.value)
+    }
+
+    /// Steps from the first step at the motor-speed minimum to recovery within 10 % of the
+    /// drop; `None` when censored (not recovered by the window's end) or without reference.
+    pub fn motor_recovery_steps(&self) -> Option<i64> {
+        Some(self.recovery_step? - self.min_motor_speed?.step)
+    }
+}

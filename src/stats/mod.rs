@@ -1,0 +1,3 @@
+//! Statistics: per-instance accumulators over a window.
+
+pub mod instance;
