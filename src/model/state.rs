@@ -53,38 +53,45 @@ impl Layout {
     }
 }
 
+/// `2⁶⁴`: the unit of the fixed-point phase fraction.
+const TWO_64: f64 = 18_446_744_073_709_551_616.0;
+
 /// The integrator's state.
+///
+/// `Φ = phi_int + phi_frac·2⁻⁶⁴` (MODEL.md §6: an integer cycle count plus a fraction in
+/// [0, 1)). The fraction is kept in 64-bit fixed point and each step's increment is added
+/// exactly: stored as an f32 in [0, 1) it would round to 6e-8 cycles every step, a phase
+/// drift of up to 0.05 cycles over 10 s that moves the stiffness jumps against the load.
+/// `y[PHI]` is the fraction rounded to `T`, the value the RK4 stages start from.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct State<T> {
     /// Integer part of `Φ`, mesh cycles (constant within a step).
     pub phi_int: i64,
+    /// Fraction of `Φ` in units of 2⁻⁶⁴ cycles.
+    pub phi_frac: u64,
     /// `[frac(Φ), ωc, q…, q̇…, ψsd, ψsq, ψrd, ψrq]`; entries past the layout's dimension are 0.
     pub y: [T; MAX_DIM],
 }
 
 impl<T: Real> State<T> {
     pub fn zero() -> Self {
-        State { phi_int: 0, y: [T::zero(); MAX_DIM] }
+        State { phi_int: 0, phi_frac: 0, y: [T::zero(); MAX_DIM] }
     }
 
-    /// Moves whole cycles of `frac(Φ)` into the integer part, leaving it in [0, 1)
-    /// (MODEL.md §6: renormalised after every step).
+    /// Adds `delta` mesh cycles (|delta| < ½) to `Φ` exactly, carrying whole cycles into the
+    /// integer part so that the fraction stays in [0, 1) (MODEL.md §6: renormalised after
+    /// every step), and refreshes `y[PHI]`.
     #[inline]
-    pub fn renormalise(&mut self) {
-        let whole = self.y[PHI].floor();
-        if whole != T::zero() {
-            self.phi_int += whole.to_i64().expect("finite phase");
-            self.y[PHI] -= whole;
-        }
-    }
-
-    /// `Φ` in f64 (for outputs: loses precision only at f64 scale).
-    pub fn phi(&self) -> f64 {
-        self.phi_int as f64 + self.y[PHI].f64()
+    pub fn advance_phase(&mut self, delta: T) {
+        let inc = (delta.f64() * TWO_64).round() as i64;
+        let total = self.phi_frac as i128 + inc as i128;
+        self.phi_int += (total >> 64) as i64;
+        self.phi_frac = total as u64;
+        self.y[PHI] = T::of(self.phi_frac as f64 / TWO_64);
     }
 
     /// Rounds to another precision.
     pub fn cast<U: Real>(&self) -> State<U> {
-        State { phi_int: self.phi_int, y: self.y.map(|v| U::of(v.f64())) }
+        State { phi_int: self.phi_int, phi_frac: self.phi_frac, y: self.y.map(|v| U::of(v.f64())) }
     }
 }

@@ -10,7 +10,7 @@ use crate::model::motor::OutsideTable;
 use crate::model::params::Params;
 use crate::model::real::Real;
 use crate::model::rhs::{evaluate, Eval};
-use crate::model::state::{Layout, State, MAX_DIM};
+use crate::model::state::{Layout, State, MAX_DIM, PHI};
 
 /// `y + h·k` on the first `dim` components.
 #[inline(always)]
@@ -42,10 +42,11 @@ pub fn rk4_step<T: Real>(
     }
     let sixth = dt / T::of(6.0);
     let two = T::of(2.0);
+    let increment = |i: usize| sixth * (k1.deriv[i] + two * (k2.deriv[i] + k3.deriv[i]) + k4.deriv[i]);
     let mut next = *s;
-    for i in 0..dim {
-        next.y[i] = s.y[i] + sixth * (k1.deriv[i] + two * (k2.deriv[i] + k3.deriv[i]) + k4.deriv[i]);
+    for i in (PHI + 1)..dim {
+        next.y[i] = s.y[i] + increment(i);
     }
-    next.renormalise();
+    next.advance_phase(increment(PHI));
     Ok(next)
 }
