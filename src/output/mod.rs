@@ -1,0 +1,7 @@
+//! What the engine writes to disk, kept apart from the physics.
+//!
+//! - [`parquet`]: named, typed columns written to Parquet files (snappy, key-value metadata in the
+//!   footer) through a temporary file that is renamed into place only once complete, and read
+//!   back for tests and summaries.
+
+pub mod parquet;
