@@ -1,0 +1,47 @@
+//! Validation stage 3: rules on the derived parameters of a design that passed stages 1 and 2
+//! — the loaded steady state that `start = "loaded"` and `β ≠ 0` need.
+
+use super::issues::{toml_repr, Issues};
+use super::RunSection;
+use crate::model::design::Design;
+use crate::model::initial::{self, NoSteadyState, Start};
+use crate::model::params::Params;
+use crate::model::teeth::ToothRecords;
+
+/// Every rule on the derived parameters.
+pub fn check(d: &Design, run: &RunSection) -> Issues {
+    let mut out = Issues::default();
+    let p = Params::new(d, &ToothRecords::from_design(d), run.dt);
+    steady_state(&mut out, &p, run);
+    out
+}
+
+/// MODEL.md §5, §6, §9: the loaded start and a speed-dependent load (`ωd0`) need a loaded
+/// steady state, i.e. a base load below the breakdown torque of the characteristic in use.
+fn steady_state(out: &mut Issues, p: &Params<f64>, run: &RunSection) {
+    let Err(missing) = initial::loaded(p) else {
+        return;
+    };
+    let why = no_steady_state(p, &missing);
+    if run.start == Start::Loaded {
+        out.push(
+            "run.start",
+            toml_repr(&run.start),
+            format!("needs a loaded steady state, {why}"),
+        );
+    }
+    if p.design.load.beta != 0.0 {
+        let rule =
+            format!("a speed-dependent load needs the loaded steady state's drum speed ωd0, {why}");
+        out.push("load.beta", p.design.load.beta, rule);
+    }
+}
+
+/// "but the base load … needs … at the motor, above the breakdown torque …".
+fn no_steady_state(p: &Params<f64>, e: &NoSteadyState) -> String {
+    format!(
+        "but there is none: the base load load.m0 = {} N·m needs a motor torque of {:.1} N·m, \
+         above the breakdown torque {:.1} N·m of the motor characteristic",
+        p.design.load.m0, e.needed, e.breakdown
+    )
+}

@@ -1,0 +1,189 @@
+//! Scenario files: one drive design plus how to integrate it, read from TOML and validated
+//! before anything is integrated.
+//!
+//! A scenario file has the six physical sections of [`Design`] (`[motor]`, `[shafts]`,
+//! `[drum]`, `[planetary]`, `[errors]`, `[load]`, documented field by field in
+//! [`crate::model::design`]) and a `[run]` section ([`RunSection`]). Unknown sections and
+//! fields are errors. Later optional sections (a `[study]`, a `[fatigue]`) are added as
+//! `#[serde(default)]` fields of the private file struct without touching the existing ones.
+//!
+//! [`Scenario::from_path`] and [`Scenario::from_toml_str`] parse and then validate
+//! ([`validate`]): a [`Scenario`] that exists has passed every rule, so [`Scenario::params`]
+//! and the integrators may rely on it. The shipped scenarios are in `scenarios/`.
+
+mod derived;
+mod issues;
+mod relations;
+mod values;
+
+pub use issues::{Issue, Issues};
+
+use crate::model::design::{
+    Design, DrumDesign, ErrorsDesign, LoadDesign, MotorDesign, PlanetaryDesign, ShaftsDesign,
+};
+use crate::model::initial::Start;
+use crate::model::params::Params;
+use crate::model::teeth::ToothRecords;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// How to integrate the scenario (MODEL.md §6, §9): the `[run]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSection {
+    /// End time of the integration, s. Finite and > 0, and a whole number of steps: within
+    /// 1e-6 of a step of `n·dt` for an integer `n ≥ 1` (that `n` is [`Scenario::steps`]).
+    pub t_end: f64,
+    /// Fixed RK4 step `dt`, s. Finite and > 0, and below the largest stable step of the
+    /// linearised mechanics (MODEL.md §9; the baseline's is about 84 µs, the recommended
+    /// step about 5.2 µs).
+    pub dt: f64,
+    /// Initial state: `"synchronous"` (the paper's start, MODEL.md §6) or `"loaded"` (static
+    /// equilibrium at the loaded steady slip, which needs the base load below the breakdown
+    /// torque, MODEL.md §9).
+    pub start: Start,
+    /// Record the end-of-step state of every `record_every`-th step (row 0 is always the
+    /// initial state, MODEL.md §9); ≥ 1, default 1.
+    #[serde(default = "default_record_every")]
+    pub record_every: u64,
+}
+
+fn default_record_every() -> u64 {
+    1
+}
+
+/// A validated scenario with the text it was read from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    design: Design,
+    run: RunSection,
+    text: String,
+    origin: String,
+}
+
+/// Why a scenario could not be read. Every message names the scenario's path (or the origin
+/// name given to [`Scenario::from_toml_str`]).
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("cannot read scenario file {}: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// The text is not TOML, or does not match the scenario's sections and fields; toml's
+    /// message gives the line and column and names an unknown or missing field.
+    #[error("scenario {origin}: {source}")]
+    Parse {
+        origin: String,
+        source: toml::de::Error,
+    },
+    /// The scenario parsed but breaks validation rules.
+    #[error("scenario {origin} is invalid:\n{issues}")]
+    Invalid { origin: String, issues: Issues },
+}
+
+/// The file as parsed, before validation. New optional sections go here.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    motor: MotorDesign,
+    shafts: ShaftsDesign,
+    drum: DrumDesign,
+    planetary: PlanetaryDesign,
+    errors: ErrorsDesign,
+    load: LoadDesign,
+    run: RunSection,
+}
+
+impl Scenario {
+    /// Reads, parses and validates the scenario file at `path`.
+    pub fn from_path(path: &Path) -> Result<Scenario, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Scenario::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// Parses and validates scenario `text`; `origin` names it in messages (a path, or
+    /// e.g. `"<test>"`).
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
+        let file: ScenarioFile = toml::from_str(text).map_err(|source| ScenarioError::Parse {
+            origin: origin.to_string(),
+            source,
+        })?;
+        let design = Design {
+            motor: file.motor,
+            shafts: file.shafts,
+            drum: file.drum,
+            planetary: file.planetary,
+            errors: file.errors,
+            load: file.load,
+        };
+        validate(&design, &file.run).map_err(|issues| ScenarioError::Invalid {
+            origin: origin.to_string(),
+            issues,
+        })?;
+        Ok(Scenario {
+            design,
+            run: file.run,
+            text: text.to_string(),
+            origin: origin.to_string(),
+        })
+    }
+
+    /// The six physical sections.
+    pub fn design(&self) -> Design {
+        self.design.clone()
+    }
+
+    /// The `[run]` section.
+    pub fn run(&self) -> &RunSection {
+        &self.run
+    }
+
+    /// The derived parameters in f64, with the scenario's tooth records and step.
+    pub fn params(&self) -> Params<f64> {
+        Params::new(
+            &self.design,
+            &ToothRecords::from_design(&self.design),
+            self.run.dt,
+        )
+    }
+
+    /// Number of steps, `round(t_end/dt)` (validated to be a whole number ≥ 1).
+    pub fn steps(&self) -> u64 {
+        (self.run.t_end / self.run.dt).round() as u64
+    }
+
+    /// The TOML text the scenario was read from, unchanged.
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
+    /// The path or origin name the scenario was read from.
+    pub fn origin(&self) -> &str {
+        &self.origin
+    }
+}
+
+/// Checks `design` and `run` against every rule, in three stages: each value on its own, then
+/// the relations between values (gear geometry, contact ratios, tooth indices, the time grid),
+/// then what needs the derived parameters (a loaded steady state, the RK4 stability limit).
+/// A stage runs only when the previous one found nothing; all issues of the failing stage are
+/// returned.
+pub fn validate(design: &Design, run: &RunSection) -> Result<(), Issues> {
+    let stages: [&dyn Fn() -> Issues; 3] = [
+        &|| values::check(design, run),
+        &|| relations::check(design, run),
+        &|| derived::check(design, run),
+    ];
+    for stage in stages {
+        let issues = stage();
+        if !issues.is_empty() {
+            return Err(issues);
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,224 @@
+//! Validation stage 2: relations between values — gear geometry and assembly, contact
+//! ratios, tooth-override indices, the torque table, pulse shapes, the time grid.
+//! Runs only on values that passed stage 1.
+
+use super::issues::{toml_repr, Issues};
+use super::RunSection;
+use crate::model::design::{
+    Design, Gear, LoadDesign, MotorDesign, MotorModel, PlanetaryDesign, ToothError,
+};
+use crate::model::mesh::MAX_PAIRS;
+use crate::model::planetary::{Geometry, MAX_PLANETS};
+use std::f64::consts::PI;
+
+/// Largest distance of `t_end` from the step grid, in steps.
+pub const GRID_TOLERANCE_STEPS: f64 = 1e-6;
+
+/// Every relation rule.
+pub fn check(d: &Design, run: &RunSection) -> Issues {
+    let mut out = Issues::default();
+    motor_table(&mut out, &d.motor);
+    gear_teeth(&mut out, &d.planetary);
+    planets(&mut out, &d.planetary);
+    contact_ratios(&mut out, &d.planetary);
+    for (i, t) in d.errors.tooth.iter().enumerate() {
+        tooth_override(&mut out, &format!("errors.tooth[{i}]"), t, &d.planetary);
+    }
+    load_shape(&mut out, &d.load);
+    time_grid(&mut out, run);
+    out
+}
+
+/// MODEL.md §1a, §9: `model = "table"` needs a table of ≥ 2 points, one torque per speed,
+/// strictly increasing finite speeds and finite torques.
+fn motor_table(out: &mut Issues, m: &MotorDesign) {
+    if m.model != MotorModel::Table {
+        return;
+    }
+    let Some(t) = &m.table else {
+        out.push(
+            "motor.model",
+            toml_repr(&m.model),
+            "needs a [motor.table] with speed and torque",
+        );
+        return;
+    };
+    if t.speed.len() < 2 {
+        out.push(
+            "motor.table.speed",
+            format!("{:?}", t.speed),
+            "needs at least 2 points",
+        );
+    }
+    if t.torque.len() != t.speed.len() {
+        let rule = format!("must have one torque per speed ({} speeds)", t.speed.len());
+        out.push(
+            "motor.table.torque",
+            format!("(length {})", t.torque.len()),
+            rule,
+        );
+    }
+    for (i, &v) in t.speed.iter().enumerate() {
+        let previous = i.checked_sub(1).map(|k| t.speed[k]);
+        match previous {
+            _ if !v.is_finite() => out.push(format!("motor.table.speed[{i}]"), v, "must be finite"),
+            Some(prev) if v <= prev => out.push(
+                format!("motor.table.speed[{i}]"),
+                v,
+                format!(
+                    "must be above speed[{}] = {prev} (strictly increasing)",
+                    i - 1
+                ),
+            ),
+            _ => {}
+        }
+    }
+    for (i, &v) in t.torque.iter().enumerate() {
+        out.finite(format!("motor.table.torque[{i}]"), v);
+    }
+}
+
+/// MODEL.md §3: `zr = zs + 2·zp` (coaxial sun, planets and ring).
+fn gear_teeth(out: &mut Issues, g: &PlanetaryDesign) {
+    let needed = u64::from(g.zs) + 2 * u64::from(g.zp);
+    if u64::from(g.zr) != needed {
+        out.push(
+            "planetary.zr",
+            g.zr,
+            format!("must equal zs + 2·zp = {needed}"),
+        );
+    }
+}
+
+/// MODEL.md §3: 1 ≤ N ≤ [`MAX_PLANETS`], equal spacing can be assembled (`(zs + zr)/N` an
+/// integer), and adjacent planets' tip circles do not overlap:
+/// `2·rc·sin(π/N) > 2·(m·zp/2 + m)` for N ≥ 2.
+fn planets(out: &mut Issues, g: &PlanetaryDesign) {
+    if g.n == 0 || g.n as usize > MAX_PLANETS {
+        out.push(
+            "planetary.n",
+            g.n,
+            format!("must be in 1..={MAX_PLANETS} (MAX_PLANETS)"),
+        );
+        return;
+    }
+    let sum = g.zs + g.zr;
+    if sum % g.n != 0 {
+        let rule = format!(
+            "(zs + zr)/n = {sum}/{} is not an integer: equally spaced planets cannot be assembled",
+            g.n
+        );
+        out.push("planetary.n", g.n, rule);
+    }
+    if g.n >= 2 {
+        let rc = g.module * f64::from(g.zs + g.zp) / 2.0;
+        let spacing = 2.0 * rc * (PI / f64::from(g.n)).sin();
+        let tip_diameter = 2.0 * (g.module * f64::from(g.zp) / 2.0 + g.module);
+        if spacing <= tip_diameter {
+            let rule = format!(
+                "the planets do not fit: adjacent centres are 2·rc·sin(π/n) = {spacing:.4} m \
+                 apart, not more than the planet tip diameter m·(zp + 2) = {tip_diameter:.4} m"
+            );
+            out.push("planetary.n", g.n, rule);
+        }
+    }
+}
+
+/// MODEL.md §2: each contact ratio, given or from the geometry, in [1, MAX_PAIRS): at least
+/// one pair always in contact, at most [`MAX_PAIRS`] pairs in the zone.
+fn contact_ratios(out: &mut Issues, g: &PlanetaryDesign) {
+    let geometry = Geometry::new(g);
+    let ratios = [
+        ("eps_sp", g.eps_sp, geometry.eps_sp),
+        ("eps_pr", g.eps_pr, geometry.eps_pr),
+    ];
+    for (name, given, eps) in ratios {
+        if eps >= 1.0 && eps < MAX_PAIRS as f64 {
+            continue;
+        }
+        let field = match given {
+            Some(_) => format!("planetary.{name}"),
+            None => format!("planetary.{name} (not given: from the geometry, MODEL.md §2)"),
+        };
+        let rule = format!(
+            "must be in [1, {MAX_PAIRS}): at least one tooth pair in contact, at most \
+             {MAX_PAIRS} pairs (mesh::MAX_PAIRS) in the zone"
+        );
+        out.push(field, eps, rule);
+    }
+}
+
+/// MODEL.md §2, §3: the tooth index is below that gear's tooth count; planet overrides name
+/// their planet (1..=N); only planet teeth have a planet number and a flank.
+fn tooth_override(out: &mut Issues, at: &str, t: &ToothError, g: &PlanetaryDesign) {
+    let (teeth, name) = match t.gear {
+        Gear::Sun => (g.zs, "zs"),
+        Gear::Planet => (g.zp, "zp"),
+        Gear::Ring => (g.zr, "zr"),
+    };
+    let gear = toml_repr(&t.gear);
+    if t.tooth >= teeth {
+        let rule = format!("must be below the gear's tooth count {name} = {teeth}");
+        out.push(format!("{at}.tooth"), t.tooth, rule);
+    }
+    match (t.gear, t.planet) {
+        (Gear::Planet, None) => {
+            let rule = format!(
+                "a planet tooth needs planet = 1..={} (the planet number)",
+                g.n
+            );
+            out.push(format!("{at}.gear"), &gear, rule);
+        }
+        (Gear::Planet, Some(n)) if n == 0 || n > g.n => {
+            out.push(
+                format!("{at}.planet"),
+                n,
+                format!("must be in 1..={} (planetary.n)", g.n),
+            );
+        }
+        (Gear::Sun | Gear::Ring, Some(n)) => {
+            let rule = format!("only planet teeth name a planet (this is gear = {gear})");
+            out.push(format!("{at}.planet"), n, rule);
+        }
+        _ => {}
+    }
+    if let (Gear::Sun | Gear::Ring, Some(flank)) = (t.gear, t.flank) {
+        let rule = format!("only planet teeth have flanks (this is gear = {gear})");
+        out.push(format!("{at}.flank"), toml_repr(&flank), rule);
+    }
+}
+
+/// MODEL.md §5: a pick ripple needs picks (`n_pick ≥ 1` when `a_pick > 0`); a pulse rises
+/// and falls within its width (`τ ≤ w/2`).
+fn load_shape(out: &mut Issues, l: &LoadDesign) {
+    if l.a_pick > 0.0 && l.n_pick == 0 {
+        let rule = format!("must be ≥ 1 when load.a_pick = {} > 0", l.a_pick);
+        out.push("load.n_pick", l.n_pick, rule);
+    }
+    for (i, p) in l.pulse.iter().enumerate() {
+        if p.tau > p.w / 2.0 {
+            let rule = format!("must be in [0, w/2] = [0, {}] s (MODEL.md §5)", p.w / 2.0);
+            out.push(format!("load.pulse[{i}].tau"), p.tau, rule);
+        }
+    }
+}
+
+/// `t_end` is a whole number `n ≥ 1` of steps, within [`GRID_TOLERANCE_STEPS`].
+fn time_grid(out: &mut Issues, r: &RunSection) {
+    let steps = r.t_end / r.dt;
+    let off = (steps - steps.round()).abs();
+    if off > GRID_TOLERANCE_STEPS {
+        let rule = format!(
+            "must be a whole number of steps dt = {} s: it is {steps:.3} steps (tolerance \
+             {GRID_TOLERANCE_STEPS:e} of a step)",
+            r.dt
+        );
+        out.push("run.t_end", r.t_end, rule);
+    } else if steps.round() < 1.0 {
+        out.push(
+            "run.t_end",
+            r.t_end,
+            format!("must be at least one step dt = {} s", r.dt),
+        );
+    }
+}
