@@ -3,12 +3,14 @@
 //! - [`design`]: the parameters as the scenario gives them (§7);
 //! - [`motor`], [`mesh`], [`planetary`], [`load`], [`teeth`]: the parts (§1, §2, §3, §5);
 //! - [`params`]: everything derived once per instance, in the integration precision;
-//! - [`state`], [`rhs`], [`initial`]: what the integrator carries and its right-hand side (§6).
+//! - [`state`], [`rhs`], [`initial`]: what the integrator carries and its right-hand side (§6);
+//! - [`modes`]: natural frequencies of the linearised mechanics and the RK4 step limits (§9).
 
 pub mod design;
 pub mod initial;
 pub mod load;
 pub mod mesh;
+pub mod modes;
 pub mod motor;
 pub mod params;
 pub mod planetary;

@@ -1,0 +1,80 @@
+//! Shared test fixtures.
+
+use drumdrive::model::design::{
+    Design, DrumDesign, ErrorsDesign, LoadDesign, MotorDesign, MotorModel, PlanetaryDesign,
+    PulseDesign, ShaftsDesign, StiffnessModel,
+};
+
+/// The baseline drive of MODEL.md §7: d-q motor, fluctuating mesh stiffness, 1 µm form
+/// deviation on every tooth and flank, 70 kN·m with one rectangular pulse to twice that.
+pub fn baseline_design() -> Design {
+    Design {
+        motor: MotorDesign {
+            model: MotorModel::Dq,
+            u: 658.2,
+            f: 50.0,
+            p: 2,
+            rs: 0.036,
+            rr: 0.050,
+            lls: 1.14e-3,
+            llr: 1.14e-3,
+            lm: 34.06e-3,
+            mk: None,
+            sk: None,
+            table: None,
+        },
+        shafts: ShaftsDesign {
+            j_mpe: 8.0,
+            i_mp: 8.8,
+            k_mpe: 1.0e6,
+            c_mpe: 1.9e3,
+            k_pd: 8.0e6,
+            c_pd: 2.8e4,
+        },
+        drum: DrumDesign { j: 1200.0 },
+        planetary: PlanetaryDesign {
+            zs: 16,
+            zp: 26,
+            zr: 68,
+            n: 4,
+            module: 8e-3,
+            alpha: 20f64.to_radians(),
+            face_width: 0.12,
+            eps_sp: Some(1.56),
+            eps_pr: Some(1.95),
+            k_sp: 2.4e9,
+            k_pr: 2.6e9,
+            zeta_m: 0.05,
+            shape_a: 0.35,
+            tip_relief: 0.0,
+            gamma_rs: 0.0,
+            backlash: None,
+            stiffness: StiffnessModel::Fluctuating,
+            j_s: 0.05,
+            j_p: 0.15,
+            j_r: 5.0,
+            j_c: 3.0,
+            m_p: 28.0,
+            k_ring: 1.0e9,
+            c_ring: 7.07e3,
+        },
+        errors: ErrorsDesign {
+            f_fa: 1e-6,
+            f_pt: 0.0,
+            phi: 0.0,
+            tooth: vec![],
+        },
+        load: LoadDesign {
+            m0: 70_000.0,
+            beta: 0.0,
+            a_pick: 0.0,
+            n_pick: 0,
+            pulse: vec![PulseDesign {
+                t: 1.0,
+                w: 0.1,
+                a: 1.0,
+                tau: 0.0,
+            }],
+        },
+    }
+}
