@@ -2,7 +2,10 @@
 //! rule rejects a variant of `scenarios/paper-dynamic.toml` with a message that names the
 //! field, its value and what is allowed.
 
+mod common;
+
 use drumdrive::model::initial::Start;
+use drumdrive::model::modes::dt_limits;
 use drumdrive::scenario::{Scenario, ScenarioError};
 use std::path::{Path, PathBuf};
 
@@ -167,6 +170,17 @@ fn shipped_scenarios_are_the_four_paper_cases_and_the_loaded_start() {
         d.planetary.stiffness = Fluctuating;
         assert_eq!(d, base, "{name} differs from paper-dynamic beyond its case");
     }
+}
+
+#[test]
+fn paper_dynamic_is_the_model_md_baseline() {
+    let s = Scenario::from_path(&scenario_path("paper-dynamic.toml")).unwrap();
+    assert_eq!(s.design(), common::baseline_design());
+    let run = s.run();
+    assert_eq!(
+        (run.t_end, run.dt, run.start),
+        (2.0, 5e-6, Start::Synchronous)
+    );
 }
 
 #[test]
@@ -777,4 +791,32 @@ fn t_end_at_least_one_step() {
         &base_with(&[("[run]", "t_end", "1.0e-12")]),
         &["run.t_end = 0.000000000001:", "at least one step"],
     );
+}
+
+#[test]
+fn dt_within_the_rk4_stability_limit() {
+    let limits = dt_limits(&valid(BASE).params());
+    assert!(
+        limits.max_stable_s > 80e-6 && limits.max_stable_s < 90e-6,
+        "{limits:?}"
+    );
+    let stable = format!("{:.3e} s", limits.max_stable_s);
+    let recommended = format!("{:.3e} s", limits.recommended_s);
+    rejects(
+        &base_with(&[("[run]", "dt", "2.0e-4")]),
+        &[
+            "run.dt = 0.0002:",
+            "largest stable RK4 step",
+            &stable,
+            "recommended",
+            &recommended,
+        ],
+    );
+    valid(&base_with(&[("[run]", "dt", "8.0e-5")]));
+    let just_above = limits.max_stable_s * 1.01;
+    let text = base_with(&[
+        ("[run]", "dt", &format!("{just_above:?}")),
+        ("[run]", "t_end", &format!("{:?}", 1000.0 * just_above)),
+    ]);
+    rejects(&text, &[&format!("run.dt = {just_above}:"), &stable]);
 }

@@ -3,7 +3,8 @@
 //! no derived quantities live here — [`crate::model::params`] computes those.
 //!
 //! SI units throughout, angles in rad. Each field's doc gives its unit and where MODEL.md
-//! uses it.
+//! uses it; [`crate::scenario::validate`] enforces the allowed ranges (physical values finite
+//! and > 0, dampings ≥ 0, unless a field says otherwise).
 
 use serde::{Deserialize, Serialize};
 
@@ -43,13 +44,13 @@ pub struct MotorDesign {
     pub llr: f64,
     /// Magnetising inductance `Lm`, H.
     pub lm: f64,
-    /// Kloss breakdown torque `Mk`, N·m (default: the circuit's breakdown torque, §9).
+    /// Kloss breakdown torque `Mk`, N·m, > 0 (default: the circuit's breakdown torque, §9).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mk: Option<f64>,
-    /// Kloss breakdown slip `sk`, 1 (default: the circuit's breakdown slip, §9).
+    /// Kloss breakdown slip `sk`, 1, > 0 (default: the circuit's breakdown slip, §9).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sk: Option<f64>,
-    /// Measured characteristic for `model = "table"`.
+    /// Measured characteristic, required for `model = "table"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub table: Option<TorqueTable>,
 }
@@ -58,9 +59,9 @@ pub struct MotorDesign {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TorqueTable {
-    /// Motor shaft speeds, rad/s, strictly increasing.
+    /// Motor shaft speeds, rad/s, at least 2, finite and strictly increasing.
     pub speed: Vec<f64>,
-    /// Electromagnetic torque at each speed, N·m.
+    /// Electromagnetic torque at each speed (one per speed), N·m, finite.
     pub torque: Vec<f64>,
 }
 
@@ -111,34 +112,38 @@ pub struct PlanetaryDesign {
     pub zp: u32,
     /// Ring teeth `zr`; must equal `zs + 2·zp`.
     pub zr: u32,
-    /// Number of planets `N`; `(zs + zr)/N` must be an integer (equal spacing).
+    /// Number of planets `N`, 1 ≤ N ≤ `MAX_PLANETS`; `(zs + zr)/N` must be an integer (equal
+    /// spacing) and adjacent planets' tip circles must not overlap.
     pub n: u32,
     /// Module `m`, m.
     pub module: f64,
-    /// Pressure angle `α`, rad (20° = 0.3490658503988659).
+    /// Pressure angle `α`, rad, in (0, π/2) (20° = 0.3490658503988659).
     pub alpha: f64,
     /// Face width, m. Not used by the torsional model; kept for stress post-processing.
     pub face_width: f64,
-    /// Sun–planet contact ratio `εE`; computed from the geometry (§2) when absent.
+    /// Sun–planet contact ratio `εE`, in [1, `MAX_PAIRS`); computed from the geometry (§2)
+    /// when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub eps_sp: Option<f64>,
-    /// Planet–ring contact ratio `εI`; computed from the geometry (§2) when absent.
+    /// Planet–ring contact ratio `εI`, in [1, `MAX_PAIRS`); computed from the geometry (§2)
+    /// when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub eps_pr: Option<f64>,
     /// Mean sun–planet mesh stiffness `k̄E`, N/m.
     pub k_sp: f64,
     /// Mean planet–ring mesh stiffness `k̄I`, N/m.
     pub k_pr: f64,
-    /// Mesh damping ratio `ζm`, 1: `cm = 2·ζm·sqrt(k̄·me)`.
+    /// Mesh damping ratio `ζm`, 1, ≥ 0: `cm = 2·ζm·sqrt(k̄·me)`.
     pub zeta_m: f64,
     /// Single-pair stiffness shape factor `a`, 1 (in [0, 1)).
     pub shape_a: f64,
     /// Tip-relief length `ξr` as a fraction of the contact zone, 1 (in [0, 0.5]).
     pub tip_relief: f64,
-    /// Phase `γrs` of a planet's ring mesh against its sun mesh, mesh cycles.
+    /// Phase `γrs` of a planet's ring mesh against its sun mesh, mesh cycles, finite
+    /// (default 0).
     #[serde(default)]
     pub gamma_rs: f64,
-    /// Backlash `b`, m; absent: no back-side contact.
+    /// Backlash `b`, m, > 0; absent: no back-side contact.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub backlash: Option<f64>,
     /// Fluctuating (per-pair) or mean mesh stiffness.
@@ -182,7 +187,7 @@ pub enum Flank {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ErrorsDesign {
-    /// Profile form deviation amplitude `f_fα`, m (sine amplitude, not peak-to-peak).
+    /// Profile form deviation amplitude `f_fα`, m, ≥ 0 (sine amplitude, not peak-to-peak).
     pub f_fa: f64,
     /// Pitch deviation `f_pt`, m.
     pub f_pt: f64,
@@ -199,12 +204,13 @@ pub struct ErrorsDesign {
 pub struct ToothError {
     /// The gear.
     pub gear: Gear,
-    /// Planet number 1…N (planets only).
+    /// Planet number 1…N (required for planet teeth, not allowed for the others).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub planet: Option<u32>,
     /// Tooth index 0…z−1, in the order the teeth come into mesh.
     pub tooth: u32,
-    /// Planet flank for `f_fa` and `phi` (planets only; the pitch deviation is shared).
+    /// Planet flank for `f_fa` and `phi` (planets only; the pitch deviation is shared);
+    /// absent: both flanks.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub flank: Option<Flank>,
     /// Pitch deviation, m (replaces the default when given).
@@ -222,11 +228,11 @@ pub struct ToothError {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PulseDesign {
-    /// Start time `tk`, s.
+    /// Start time `tk`, s, ≥ 0.
     pub t: f64,
-    /// Width `wk` (start of rise to end of fall), s.
+    /// Width `wk` (start of rise to end of fall), s, > 0.
     pub w: f64,
-    /// Amplitude `Ak` relative to `M0`, 1 (1.0 doubles the load).
+    /// Amplitude `Ak` relative to `M0`, 1, > −1 (1.0 doubles the load).
     pub a: f64,
     /// Rise (and fall) time `τk`, s; 0 is a rectangle; at most `wk/2`.
     #[serde(default)]
@@ -239,13 +245,14 @@ pub struct PulseDesign {
 pub struct LoadDesign {
     /// Base load torque `M0`, N·m.
     pub m0: f64,
-    /// Speed exponent `β`, 1: 0 is a load independent of speed, 1 a constant haulage speed.
+    /// Speed exponent `β`, 1, ≥ 0: 0 is a load independent of speed, 1 a constant haulage
+    /// speed. β ≠ 0 needs a loaded steady state (base load below the breakdown torque).
     #[serde(default)]
     pub beta: f64,
-    /// Pick-passing ripple amplitude `apick` relative to `M0`, 1.
+    /// Pick-passing ripple amplitude `apick` relative to `M0`, 1, ≥ 0 (default 0).
     #[serde(default)]
     pub a_pick: f64,
-    /// Picks per drum revolution `npick`.
+    /// Picks per drum revolution `npick`, ≥ 1 when `a_pick > 0`.
     #[serde(default)]
     pub n_pick: u32,
     /// Load pulses.

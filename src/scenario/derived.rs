@@ -1,19 +1,37 @@
 //! Validation stage 3: rules on the derived parameters of a design that passed stages 1 and 2
-//! — the loaded steady state that `start = "loaded"` and `β ≠ 0` need.
+//! — the loaded steady state that `start = "loaded"` and `β ≠ 0` need, and the RK4 stability
+//! limit on `dt`.
 
 use super::issues::{toml_repr, Issues};
 use super::RunSection;
 use crate::model::design::Design;
 use crate::model::initial::{self, NoSteadyState, Start};
+use crate::model::modes::dt_limits;
 use crate::model::params::Params;
 use crate::model::teeth::ToothRecords;
 
 /// Every rule on the derived parameters.
-pub fn check(d: &Design, run: &RunSection) -> Issues {
+pub(super) fn check(d: &Design, run: &RunSection) -> Issues {
     let mut out = Issues::default();
     let p = Params::new(d, &ToothRecords::from_design(d), run.dt);
     steady_state(&mut out, &p, run);
+    stable_step(&mut out, &p);
     out
+}
+
+/// MODEL.md §9: `dt` at most the largest stable RK4 step `2√2/ωmax` of the linearised
+/// mechanics at the stiffest mesh instant.
+fn stable_step(out: &mut Issues, p: &Params<f64>) {
+    let limits = dt_limits(p);
+    if p.dt > limits.max_stable_s {
+        let rule = format!(
+            "above the largest stable RK4 step {:.3e} s (2√2/ωmax at the stiffest mesh instant, \
+             MODEL.md §9); the recommended step is {:.3e} s (a fortieth of the shortest \
+             undamped period)",
+            limits.max_stable_s, limits.recommended_s
+        );
+        out.push("run.dt", p.dt, rule);
+    }
 }
 
 /// MODEL.md §5, §6, §9: the loaded start and a speed-dependent load (`ωd0`) need a loaded

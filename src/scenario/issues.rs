@@ -26,12 +26,13 @@ impl fmt::Display for Issue {
 pub struct Issues(pub Vec<Issue>);
 
 impl Issues {
+    /// Whether no rule was broken.
     pub fn is_empty(&self) -> bool {
         self.0.is_empty()
     }
 
     /// Records that `field` (with `value`) breaks `rule`.
-    pub fn push(
+    pub(super) fn push(
         &mut self,
         field: impl Into<String>,
         value: impl fmt::Display,
@@ -45,28 +46,28 @@ impl Issues {
     }
 
     /// `v` must be finite and > 0.
-    pub fn positive(&mut self, field: impl Into<String>, v: f64) {
+    pub(super) fn positive(&mut self, field: impl Into<String>, v: f64) {
         if !(v.is_finite() && v > 0.0) {
             self.push(field, v, "must be finite and > 0");
         }
     }
 
     /// `v` must be finite and ≥ 0.
-    pub fn non_negative(&mut self, field: impl Into<String>, v: f64) {
+    pub(super) fn non_negative(&mut self, field: impl Into<String>, v: f64) {
         if !(v.is_finite() && v >= 0.0) {
             self.push(field, v, "must be finite and ≥ 0");
         }
     }
 
     /// `v` must be finite.
-    pub fn finite(&mut self, field: impl Into<String>, v: f64) {
+    pub(super) fn finite(&mut self, field: impl Into<String>, v: f64) {
         if !v.is_finite() {
             self.push(field, v, "must be finite");
         }
     }
 
     /// Integer `v` must be at least `min`.
-    pub fn at_least(&mut self, field: impl Into<String>, v: u64, min: u64) {
+    pub(super) fn at_least(&mut self, field: impl Into<String>, v: u64, min: u64) {
         if v < min {
             self.push(field, v, format!("must be ≥ {min}"));
         }
@@ -83,7 +84,7 @@ impl fmt::Display for Issues {
 impl std::error::Error for Issues {}
 
 /// How a value of an enum is written in the scenario file, e.g. `"planet"`.
-pub fn toml_repr<T: Serialize>(v: &T) -> String {
+pub(super) fn toml_repr<T: Serialize>(v: &T) -> String {
     toml::Value::try_from(v)
         .map(|v| v.to_string())
         .unwrap_or_else(|e| format!("<{e}>"))

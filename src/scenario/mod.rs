@@ -17,6 +17,7 @@ mod relations;
 mod values;
 
 pub use issues::{Issue, Issues};
+pub use relations::GRID_TOLERANCE_STEPS;
 
 use crate::model::design::{
     Design, DrumDesign, ErrorsDesign, LoadDesign, MotorDesign, PlanetaryDesign, ShaftsDesign,

@@ -15,7 +15,7 @@ use std::f64::consts::PI;
 pub const GRID_TOLERANCE_STEPS: f64 = 1e-6;
 
 /// Every relation rule.
-pub fn check(d: &Design, run: &RunSection) -> Issues {
+pub(super) fn check(d: &Design, run: &RunSection) -> Issues {
     let mut out = Issues::default();
     motor_table(&mut out, &d.motor);
     gear_teeth(&mut out, &d.planetary);

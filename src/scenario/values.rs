@@ -9,7 +9,7 @@ use crate::model::design::{
 use std::f64::consts::FRAC_PI_2;
 
 /// Every per-value rule of every section.
-pub fn check(d: &Design, run: &RunSection) -> Issues {
+pub(super) fn check(d: &Design, run: &RunSection) -> Issues {
     let mut out = Issues::default();
     motor(&mut out, &d.motor);
     shafts(&mut out, &d.shafts);
