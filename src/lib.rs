@@ -7,4 +7,5 @@ pub mod backends;
 pub mod model;
 pub mod output;
 pub mod run;
+pub mod scenario;
 pub mod stats;
