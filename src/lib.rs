@@ -4,6 +4,7 @@
 //! [`backends`] integrate it.
 
 pub mod backends;
+pub mod cli;
 pub mod model;
 pub mod output;
 pub mod run;

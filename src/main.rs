@@ -1,1 +1,5 @@
-fn main() {}
+//! The `drumdrive` command: a thin front end over the library (see `drumdrive::cli`).
+
+fn main() -> std::process::ExitCode {
+    drumdrive::cli::main()
+}

@@ -1,0 +1,108 @@
+//! `drumdrive run SCENARIO --out DIR`.
+
+use super::progress::steps_bar;
+use crate::model::initial::initial_state;
+use crate::output::parquet::{write_table, Column, Table};
+use crate::output::timeseries::TimeSeries;
+use crate::run::{default_window, run_case, Case};
+use crate::scenario::Scenario;
+use crate::stats::instance::{Extreme, InstanceStats};
+use anyhow::Context;
+use std::path::Path;
+
+pub fn run(path: &Path, out: &Path, force: bool) -> anyhow::Result<()> {
+    let scenario = Scenario::from_path(path)?;
+    let params = scenario.params();
+    let steps = scenario.steps();
+    let case = Case {
+        params: &params,
+        initial: initial_state(&params, scenario.run().start)?,
+        steps,
+        record_every: scenario.run().record_every,
+        window: default_window(&params, steps),
+    };
+    let target = out.join("timeseries.parquet");
+    if target.exists() && !force {
+        anyhow::bail!("{} exists; pass --force to replace it", target.display());
+    }
+    let bar = steps_bar(steps);
+    let output = run_case::<f64>(&case, &mut |k| bar.set_position(k))?;
+    bar.finish_and_clear();
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_table(&target, table(&output.series), &metadata(&scenario), force)?;
+    print_summary(&output.stats, params.dt);
+    println!("wrote {} ({} rows)", target.display(), output.series.len());
+    Ok(())
+}
+
+/// Provenance written into every file's key-value metadata.
+pub fn metadata(scenario: &Scenario) -> Vec<(String, String)> {
+    vec![
+        ("drumdrive.scenario".into(), scenario.text().to_string()),
+        ("drumdrive.version".into(), env!("CARGO_PKG_VERSION").to_string()),
+        ("drumdrive.backend".into(), "cpu".into()),
+        ("drumdrive.precision".into(), "f64".into()),
+        ("drumdrive.dt_s".into(), format!("{:e}", scenario.run().dt)),
+    ]
+}
+
+fn table(series: &TimeSeries) -> Table {
+    let mut t = Table::new();
+    for (name, data) in series.columns() {
+        t.push(name, Column::F64(data.to_vec()));
+    }
+    t
+}
+
+/// The short table: steady values before the first pulse, drops and peaks with their times.
+fn print_summary(s: &InstanceStats, dt: f64) {
+    let time = |e: Option<Extreme>| e.map_or("-".to_string(), |e| format!("{:.6}", e.step as f64 * dt));
+    let value = |e: Option<Extreme>| e.map_or("-".to_string(), |e| format!("{:.3}", e.value));
+    let w = s.window;
+    println!(
+        "window {:.6}–{:.6} s; steady reference {:.6}–{:.6} s",
+        w.n_from as f64 * dt,
+        w.n_to as f64 * dt,
+        w.n_pre as f64 * dt,
+        w.n_from as f64 * dt
+    );
+    if let Some(st) = s.steady() {
+        println!("steady before the window:");
+        println!("  motor speed        {:>14.4} rad/s ({:.2} rpm)", st.motor_speed, st.motor_speed * 60.0 / std::f64::consts::TAU);
+        println!("  drum speed         {:>14.5} rad/s ({:.3} rpm)", st.drum_speed, st.drum_speed * 60.0 / std::f64::consts::TAU);
+        println!("  motor torque       {:>14.2} N·m", st.motor_torque);
+        println!("  sun torque         {:>14.1} N·m", st.sun_torque);
+        println!("  sun–planet force   {:>14.1} N (mean over planets)", st.sp_force);
+        println!("  planet–ring force  {:>14.1} N (mean over planets)", st.pr_force);
+        if s.peak_current_amp.is_some() {
+            println!("  stator current     {:>14.2} A amplitude, isd {:.2} A", st.current_amp, st.isd);
+        }
+    }
+    println!("{:<22} {:>16} {:>12}", "in the window", "value", "time, s");
+    let row = |name: &str, e: Option<Extreme>| println!("{:<22} {:>16} {:>12}", name, value(e), time(e));
+    row("min motor speed", s.min_motor_speed);
+    row("min drum speed", s.min_drum_speed);
+    if let Some(d) = s.motor_speed_drop() {
+        println!("{:<22} {:>16.4} rad/s", "motor speed drop", d);
+    }
+    if let Some(d) = s.drum_speed_drop() {
+        println!("{:<22} {:>16.5} rad/s", "drum speed drop", d);
+    }
+    row("peak sun–planet force", s.peak_sp);
+    row("peak planet–ring force", s.peak_pr);
+    row("peak motor torque", s.peak_motor_torque);
+    row("peak sun torque", s.peak_sun_torque);
+    if s.peak_current_amp.is_some() {
+        row("peak stator current", s.peak_current_amp);
+        row("peak isd", s.peak_isd);
+    }
+    match s.motor_recovery_steps() {
+        Some(k) => println!("{:<22} {:>16.6} s", "motor recovery", k as f64 * dt),
+        None => println!("{:<22} {:>16}", "motor recovery", "not within the window"),
+    }
+    println!("separations            {} sun–planet, {} planet–ring", s.separations_sp, s.separations_pr);
+    match s.stall_step {
+        Some(k) => println!("STALL: slip beyond the breakdown slip at {:.6} s", k as f64 * dt),
+        None => println!("no stall"),
+    }
+}
