@@ -5,7 +5,10 @@ use std::path::Path;
 use std::process::Command;
 
 fn drumdrive(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_drumdrive")).args(args).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_drumdrive"))
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 /// The paper-dynamic scenario with `edits` applied to its text, written to `dir/name`.
@@ -23,18 +26,39 @@ fn scenario(dir: &Path, name: &str, edits: &[(&str, &str)]) -> String {
 #[test]
 fn run_writes_the_time_series_with_its_columns_rows_and_provenance() {
     let dir = tempfile::tempdir().unwrap();
-    let sc = scenario(dir.path(), "short.toml", &[("t_end = 2.0", "t_end = 0.01"), ("record_every = 1 ", "record_every = 10 ")]);
+    let sc = scenario(
+        dir.path(),
+        "short.toml",
+        &[
+            ("t_end = 2.0", "t_end = 0.01"),
+            ("record_every = 1 ", "record_every = 10 "),
+        ],
+    );
     let out = dir.path().join("out");
     let r = drumdrive(&["run", &sc, "--out", out.to_str().unwrap()]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let t = read_table(&out.join("timeseries.parquet")).unwrap();
-    let mut expected: Vec<String> = ["t_s", "motor_speed_rad_s", "drum_speed_rad_s", "motor_torque_nm", "drum_load_nm", "sun_torque_nm", "carrier_torque_nm"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let mut expected: Vec<String> = [
+        "t_s",
+        "motor_speed_rad_s",
+        "drum_speed_rad_s",
+        "motor_torque_nm",
+        "drum_load_nm",
+        "sun_torque_nm",
+        "carrier_torque_nm",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
     expected.extend((1..=4).map(|n| format!("mesh_force_sp_{n}_n")));
     expected.extend((1..=4).map(|n| format!("mesh_force_pr_{n}_n")));
-    for c in ["stator_current_a_a", "stator_current_d_a", "stator_current_q_a", "stator_current_amp_a", "slip"] {
+    for c in [
+        "stator_current_a_a",
+        "stator_current_d_a",
+        "stator_current_q_a",
+        "stator_current_amp_a",
+        "slip",
+    ] {
         expected.push(c.to_string());
     }
     assert_eq!(t.column_names(), expected);
@@ -52,7 +76,10 @@ fn run_writes_the_time_series_with_its_columns_rows_and_provenance() {
     let kp = k_hat * (1.0 - 0.35 * (2.0 * xi - 1.0).powi(2));
     let expected = kp * -(2e-6 * (std::f64::consts::TAU * xi).sin());
     let f0 = t.f64_column("mesh_force_sp_1_n").unwrap()[0];
-    assert!((f0 - expected).abs() < 1e-9 * expected, "row-0 mesh force {f0} vs {expected}");
+    assert!(
+        (f0 - expected).abs() < 1e-9 * expected,
+        "row-0 mesh force {f0} vs {expected}"
+    );
     assert_eq!(t.f64_column("sun_torque_nm").unwrap()[0], 0.0);
     assert_eq!(t.f64_column("drum_load_nm").unwrap()[0], 70_000.0);
     let meta = t.metadata();
@@ -64,19 +91,32 @@ fn run_writes_the_time_series_with_its_columns_rows_and_provenance() {
     let again = drumdrive(&["run", &sc, "--out", out.to_str().unwrap()]);
     assert!(!again.status.success());
     assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
-    assert!(drumdrive(&["run", &sc, "--out", out.to_str().unwrap(), "--force"]).status.success());
+    assert!(drumdrive(&["run", &sc, "--out", out.to_str().unwrap(), "--force"])
+        .status
+        .success());
 }
 
 #[test]
 fn kloss_and_table_motors_write_no_current_columns_and_the_circuit_does() {
     let dir = tempfile::tempdir().unwrap();
     for (model, currents) in [("kloss", false), ("circuit", true)] {
-        let sc = scenario(dir.path(), &format!("{model}.toml"), &[("t_end = 2.0", "t_end = 0.002"), ("model = \"dq\"", &format!("model = \"{model}\""))]);
+        let sc = scenario(
+            dir.path(),
+            &format!("{model}.toml"),
+            &[
+                ("t_end = 2.0", "t_end = 0.002"),
+                ("model = \"dq\"", &format!("model = \"{model}\"")),
+            ],
+        );
         let out = dir.path().join(model);
         let r = drumdrive(&["run", &sc, "--out", out.to_str().unwrap()]);
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
         let t = read_table(&out.join("timeseries.parquet")).unwrap();
-        assert_eq!(t.column_names().iter().any(|c| c.starts_with("stator_current")), currents, "{model}");
+        assert_eq!(
+            t.column_names().iter().any(|c| c.starts_with("stator_current")),
+            currents,
+            "{model}"
+        );
         assert_eq!(t.column_names().last(), Some(&"slip"));
     }
 }

@@ -35,6 +35,9 @@ fn halving_dt_shrinks_the_error_sixteenfold() {
         let order_b = (e2 / e3).log2();
         eprintln!("component {k}: differences {e1:e} {e2:e} {e3:e}, orders {order_a:.3} {order_b:.3}");
         assert!((order_a - 4.0).abs() < 0.3, "component {k}: observed order {order_a}");
-        assert!((order_b - 4.0).abs() < 0.3, "component {k}: observed order {order_b} (errors {e2:e}, {e3:e})");
+        assert!(
+            (order_b - 4.0).abs() < 0.3,
+            "component {k}: observed order {order_b} (errors {e2:e}, {e3:e})"
+        );
     }
 }

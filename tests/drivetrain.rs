@@ -34,18 +34,28 @@ fn loaded_steady_state_shares_the_load_equally_and_keeps_rigid_ratios() {
         let expected = ts / (p.planets as f64 * p.geometry.rbs);
         for n in 0..p.planets {
             for (name, f) in [("sun–planet", e.sp[n].force), ("planet–ring", e.pr[n].force)] {
-                assert!((f - expected).abs() < 1e-3 * expected, "{model:?}: {name} force {f} vs Ts/(N·rbs) = {expected}");
+                assert!(
+                    (f - expected).abs() < 1e-3 * expected,
+                    "{model:?}: {name} force {f} vs Ts/(N·rbs) = {expected}"
+                );
             }
         }
         let tc = ts * (1.0 + 68.0 / 16.0);
-        assert!((e.carrier_torque - tc).abs() < 1e-6 * tc, "carrier torque {} vs {tc}", e.carrier_torque);
+        assert!(
+            (e.carrier_torque - tc).abs() < 1e-6 * tc,
+            "carrier torque {} vs {tc}",
+            e.carrier_torque
+        );
         assert!((e.carrier_torque - 70_000.0).abs() < 1e-6 * 70_000.0);
         // Speeds obey the rigid-body ratios: every deviation rate is at rest.
         let y = &it.state().y;
         let wc = y[1];
         for j in [QM, QS, QR, QD, QP, QP + 3] {
             let rate = y[lay.qdot(j)];
-            assert!(rate.abs() < 1e-9 * wc * p.ratios.km, "{model:?}: deviation rate {j} = {rate}");
+            assert!(
+                rate.abs() < 1e-9 * wc * p.ratios.km,
+                "{model:?}: deviation rate {j} = {rate}"
+            );
         }
         let motor_rpm = e.omega_m * 60.0 / std::f64::consts::TAU;
         assert!((motor_rpm - 1484.8).abs() < 0.05, "motor {motor_rpm} rpm");
@@ -85,7 +95,13 @@ fn contact_loss_with_an_error_larger_than_the_static_compression() {
         }
     }
     let out = run_case::<f64>(
-        &Case { params: &p, initial: loaded(&p).unwrap(), steps, record_every: 100, window: Window::new(0, steps as i64, p.dt) },
+        &Case {
+            params: &p,
+            initial: loaded(&p).unwrap(),
+            steps,
+            record_every: 100,
+            window: Window::new(0, steps as i64, p.dt),
+        },
         &mut |_| {},
     )
     .unwrap();
@@ -100,7 +116,13 @@ fn no_separations_under_load_with_small_errors() {
     d.load.pulse.clear();
     let p = common::params(&d, 5e-6);
     let out = run_case::<f64>(
-        &Case { params: &p, initial: loaded(&p).unwrap(), steps: 20_000, record_every: 1000, window: Window::new(0, 20_000, p.dt) },
+        &Case {
+            params: &p,
+            initial: loaded(&p).unwrap(),
+            steps: 20_000,
+            record_every: 1000,
+            window: Window::new(0, 20_000, p.dt),
+        },
         &mut |_| {},
     )
     .unwrap();
@@ -117,20 +139,40 @@ fn a_base_load_above_breakdown_stalls_the_motor() {
     assert!(p.steady_motor_speed.is_none(), "no steady state above breakdown");
     let steps = 100_000;
     let out = run_case::<f64>(
-        &Case { params: &p, initial: synchronous(&p), steps, record_every: 1000, window: Window::new(0, steps as i64, p.dt) },
+        &Case {
+            params: &p,
+            initial: synchronous(&p),
+            steps,
+            record_every: 1000,
+            window: Window::new(0, steps as i64, p.dt),
+        },
         &mut |_| {},
     )
     .unwrap();
     let stall = out.stats.stall_step.expect("stall reported");
     let slip = out.series.column("slip").unwrap();
     let t = out.series.column("t_s").unwrap();
-    let first_past = t.iter().zip(slip).find(|(_, &s)| s > p.motor.sk).map(|(t, _)| *t).unwrap();
+    let first_past = t
+        .iter()
+        .zip(slip)
+        .find(|(_, &s)| s > p.motor.sk)
+        .map(|(t, _)| *t)
+        .unwrap();
     let stall_t = stall as f64 * p.dt;
-    assert!(stall_t <= first_past && first_past - stall_t < 1000.0 * p.dt, "stall at {stall_t} s, recorded slip past sk at {first_past} s");
+    assert!(
+        stall_t <= first_past && first_past - stall_t < 1000.0 * p.dt,
+        "stall at {stall_t} s, recorded slip past sk at {first_past} s"
+    );
     // At the base load of the paper the motor does not stall.
     let p = common::params(&common::baseline_design(), 5e-6);
     let out = run_case::<f64>(
-        &Case { params: &p, initial: synchronous(&p), steps: 40_000, record_every: 1000, window: Window::new(0, 40_000, p.dt) },
+        &Case {
+            params: &p,
+            initial: synchronous(&p),
+            steps: 40_000,
+            record_every: 1000,
+            window: Window::new(0, 40_000, p.dt),
+        },
         &mut |_| {},
     )
     .unwrap();

@@ -36,5 +36,8 @@ fn work_in_minus_work_out_is_stored_plus_dissipated() {
     let residual = work_in - work_out - stored - losses;
     assert!(work_in > 4e4, "motor work {work_in} J");
     assert!(losses > 1e-3 * work_in, "the transient dissipates: {losses} J");
-    assert!(residual.abs() < 1e-4 * work_in, "residual {residual} J of {work_in} J (stored {stored}, losses {losses})");
+    assert!(
+        residual.abs() < 1e-4 * work_in,
+        "residual {residual} J of {work_in} J (stored {stored}, losses {losses})"
+    );
 }

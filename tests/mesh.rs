@@ -7,7 +7,17 @@ use drumdrive::model::mesh::{evaluate, mean_shape, MeshLaw, MeshPosition, ToothE
 use drumdrive::model::planetary::{Geometry, Phasing};
 
 fn law(eps: f64, relief: f64, backlash: Option<f64>, mean: bool) -> MeshLaw<f64> {
-    MeshLaw::new(eps, 2.4e9, 0.35, relief, 0.05, (0.06, 0.05), (0.1, 0.15), backlash, mean)
+    MeshLaw::new(
+        eps,
+        2.4e9,
+        0.35,
+        relief,
+        0.05,
+        (0.06, 0.05),
+        (0.1, 0.15),
+        backlash,
+        mean,
+    )
 }
 
 fn teeth(z: usize, f_fa: f64) -> Vec<ToothError<f64>> {
@@ -15,7 +25,12 @@ fn teeth(z: usize, f_fa: f64) -> Vec<ToothError<f64>> {
 }
 
 fn at(frac: f64) -> MeshPosition<f64> {
-    MeshPosition { phi_int: 0, small: frac, offset1: 0, offset2: 0 }
+    MeshPosition {
+        phi_int: 0,
+        small: frac,
+        offset1: 0,
+        offset2: 0,
+    }
 }
 
 /// Mesh stiffness at `frac` with no error: force per unit compression.
@@ -30,9 +45,15 @@ fn mean_mesh_stiffness_is_k_bar_with_and_without_tip_relief() {
         let l = law(eps, relief, None, false);
         let n = 200_000;
         let mean: f64 = (0..n).map(|i| stiffness(&l, (i as f64 + 0.5) / n as f64)).sum::<f64>() / n as f64;
-        assert!((mean / 2.4e9 - 1.0).abs() < 1e-6, "ε = {eps}, ξr = {relief}: mean stiffness {mean}");
+        assert!(
+            (mean / 2.4e9 - 1.0).abs() < 1e-6,
+            "ε = {eps}, ξr = {relief}: mean stiffness {mean}"
+        );
     }
-    assert!((mean_shape(0.0, 0.5) - 0.5).abs() < 1e-15, "a triangle has half the mean");
+    assert!(
+        (mean_shape(0.0, 0.5) - 0.5).abs() < 1e-15,
+        "a triangle has half the mean"
+    );
 }
 
 #[test]
@@ -44,7 +65,11 @@ fn a_pair_enters_and_leaves_at_065_of_the_peak_and_the_stiffness_jumps() {
     // Pair 1 leaves the zone at frac = ε − 1 = 0.56: the stiffness drops by 0.65·k̂ there.
     let before = stiffness(&l, 0.56 - 1e-9);
     let after = stiffness(&l, 0.56 + 1e-9);
-    assert!(((before - after) / l.k_hat - 0.65).abs() < 1e-6, "jump {}", (before - after) / l.k_hat);
+    assert!(
+        ((before - after) / l.k_hat - 0.65).abs() < 1e-6,
+        "jump {}",
+        (before - after) / l.k_hat
+    );
 }
 
 #[test]
@@ -107,7 +132,12 @@ fn teeth_in_mesh_follow_the_cycle_and_offsets() {
     let mut t1 = teeth(16, 0.0);
     t1[3] = ToothError::new(100e-6, 0.0, 0.0);
     let t2 = teeth(26, 0.0);
-    let pos = |phi_int: i64, offset1: i64| MeshPosition { phi_int, small: 0.2, offset1, offset2: 0 };
+    let pos = |phi_int: i64, offset1: i64| MeshPosition {
+        phi_int,
+        small: 0.2,
+        offset1,
+        offset2: 0,
+    };
     let contact = |phi_int, offset1| evaluate(&l, &pos(phi_int, offset1), &t1, &t2, 20e-6, 0.0).contact;
     assert_eq!(contact(3, 0), 0b10, "tooth 3 is pair 0 at cycle 3: out of contact");
     assert_eq!(contact(4, 0), 0b01, "tooth 3 is pair 1 at cycle 4");
@@ -122,12 +152,20 @@ fn contact_ratios_and_phasing_from_the_geometry() {
     d.eps_sp = None;
     d.eps_pr = None;
     let g = Geometry::new(&d);
-    assert!((g.eps_sp - 1.5598).abs() < 5e-5 && (g.eps_pr - 1.9516).abs() < 5e-5, "{} {}", g.eps_sp, g.eps_pr);
+    assert!(
+        (g.eps_sp - 1.5598).abs() < 5e-5 && (g.eps_pr - 1.9516).abs() < 5e-5,
+        "{} {}",
+        g.eps_sp,
+        g.eps_pr
+    );
     // Baseline: zs/N = 4 and zr/N = 17 are integers, so every planet is in phase.
     for n in 0..4 {
         let ph = Phasing::new(&d, n);
         assert_eq!((ph.gamma_s, ph.gamma_r), (0.0, 0.0));
-        assert_eq!((ph.sun_offset, ph.ring_offset, ph.planet_ring_offset), (4 * n as i64, -17 * n as i64, 13));
+        assert_eq!(
+            (ph.sun_offset, ph.ring_offset, ph.planet_ring_offset),
+            (4 * n as i64, -17 * n as i64, 13)
+        );
     }
     // Three planets on zs = 20, zp = 31, zr = 82: zs/3 = 6 + 2/3, −zr/3 = −28 + 2/3.
     d.zs = 20;

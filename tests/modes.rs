@@ -5,8 +5,8 @@ mod common;
 
 use drumdrive::model::design::{Design, StiffnessModel};
 use drumdrive::model::modes::{
-    absolute, absolute_system, deviation_system, dt_limits, eigenvalues, mesh_frequency_hz,
-    natural_frequencies, report, MeshStiffness,
+    absolute, absolute_system, deviation_system, dt_limits, eigenvalues, mesh_frequency_hz, natural_frequencies,
+    report, MeshStiffness,
 };
 use drumdrive::model::params::Params;
 use drumdrive::model::teeth::ToothRecords;
@@ -51,18 +51,10 @@ fn baseline_frequencies_are_those_of_model_section_7() {
     assert!(f[0].abs() < 0.05, "rigid-body mode {f:?}");
     assert_eq!(rounded(f[1], 1), 11.7, "{f:?}");
     let rest: Vec<f64> = f[2..].iter().map(|&x| x.round()).collect();
-    assert_eq!(
-        rest,
-        [312.0, 1492.0, 2840.0, 2840.0, 2840.0, 3308.0, 4846.0],
-        "{f:?}"
-    );
+    assert_eq!(rest, [312.0, 1492.0, 2840.0, 2840.0, 2840.0, 3308.0, 4846.0], "{f:?}");
 
     let stiffest = deviation_system(&p, MeshStiffness::Stiffest).frequencies_hz();
-    assert_eq!(
-        rounded(stiffest.last().unwrap() / 1000.0, 1),
-        5.4,
-        "{stiffest:?}"
-    );
+    assert_eq!(rounded(stiffest.last().unwrap() / 1000.0, 1), 5.4, "{stiffest:?}");
 }
 
 #[test]
@@ -75,10 +67,7 @@ fn two_inertias_match_the_closed_form() {
     // Reference angle and twist [θ1, q = θ2 − θ1]: full M, diagonal K (the §6 pattern).
     let m_rel = DMatrix::from_row_slice(2, 2, &[j1 + j2, j2, j2, j2]);
     let k_rel = DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 0.0, k]);
-    for f in [
-        natural_frequencies(&m, &kk),
-        natural_frequencies(&m_rel, &k_rel),
-    ] {
+    for f in [natural_frequencies(&m, &kk), natural_frequencies(&m_rel, &k_rel)] {
         assert_eq!(f.len(), 2);
         assert!(f[0].abs() < 1e-6 * expected, "{f:?}");
         assert!((f[1] / expected - 1.0).abs() < 1e-12, "{f:?} vs {expected}");
@@ -144,14 +133,8 @@ fn assert_coordinates_agree(p: &Params<f64>, stiffness: MeshStiffness) {
         t[(absolute::PLANET + n, 5 + n)] = 1.0;
     }
     let close = |a: &DMatrix<f64>, b: &DMatrix<f64>| (a - b).amax() <= 1e-12 * b.amax();
-    assert!(
-        close(&(t.transpose() * &abs.m * &t), &dev.m),
-        "mass matrices"
-    );
-    assert!(
-        close(&(t.transpose() * &abs.k * &t), &dev.k),
-        "stiffness matrices"
-    );
+    assert!(close(&(t.transpose() * &abs.m * &t), &dev.m), "mass matrices");
+    assert!(close(&(t.transpose() * &abs.k * &t), &dev.k), "stiffness matrices");
 
     let a = eigenvalues(&abs.m, &abs.k);
     let b = eigenvalues(&dev.m, &dev.k);
@@ -161,11 +144,7 @@ fn assert_coordinates_agree(p: &Params<f64>, stiffness: MeshStiffness) {
     for (x, y) in a.iter().zip(&b) {
         let scale = x.abs().max(y.abs());
         // The rigid-body mode is zero up to round-off of the largest eigenvalue.
-        let tol = if scale < 1e-9 * top {
-            1e-9 * top
-        } else {
-            1e-9 * scale
-        };
+        let tol = if scale < 1e-9 * top { 1e-9 * top } else { 1e-9 * scale };
         assert!((x - y).abs() <= tol, "{a:?}\n{b:?}");
     }
 }
@@ -177,12 +156,7 @@ fn deviation_and_absolute_coordinates_share_their_eigenvalues() {
             assert_coordinates_agree(&p, s);
         }
     }
-    assert_eq!(
-        absolute_system(&three_planets(), MeshStiffness::Mean)
-            .m
-            .nrows(),
-        8
-    );
+    assert_eq!(absolute_system(&three_planets(), MeshStiffness::Mean).m.nrows(), 8);
 }
 
 #[test]
@@ -213,10 +187,7 @@ fn baseline_dt_limits_and_mesh_frequency() {
     let r = report(&p);
     assert_eq!(r.dt, l);
     assert_eq!(r.mesh_frequency_hz, Some(f));
-    assert_eq!(
-        r.mean_hz,
-        deviation_system(&p, MeshStiffness::Mean).frequencies_hz()
-    );
+    assert_eq!(r.mean_hz, deviation_system(&p, MeshStiffness::Mean).frequencies_hz());
     assert_eq!(
         r.stiffest_hz,
         deviation_system(&p, MeshStiffness::Stiffest).frequencies_hz()

@@ -9,13 +9,16 @@ use drumdrive::model::motor::{Circuit, DqLaw, Fluxes, Motor, MotorLaw, SteadyLaw
 fn dq_law() -> (Motor<f64>, DqLaw<f64>) {
     let d = common::baseline_design();
     let motor = Motor::new(&d.motor);
-    let MotorLaw::Dq(law) = motor.law.clone() else { panic!("baseline is d-q") };
+    let MotorLaw::Dq(law) = motor.law.clone() else {
+        panic!("baseline is d-q")
+    };
     (motor, law)
 }
 
 /// RK4 on the four fluxes at a fixed motor speed.
 fn settle(law: &DqLaw<f64>, mut psi: Fluxes<f64>, omega_m: f64, dt: f64, steps: usize) -> Fluxes<f64> {
-    let add = |a: &Fluxes<f64>, h: f64, k: &Fluxes<f64>| [a[0] + h * k[0], a[1] + h * k[1], a[2] + h * k[2], a[3] + h * k[3]];
+    let add =
+        |a: &Fluxes<f64>, h: f64, k: &Fluxes<f64>| [a[0] + h * k[0], a[1] + h * k[1], a[2] + h * k[2], a[3] + h * k[3]];
     for _ in 0..steps {
         let k1 = law.derivatives(&psi, omega_m).0;
         let k2 = law.derivatives(&add(&psi, dt / 2.0, &k1), omega_m).0;
@@ -45,9 +48,20 @@ fn dq_at_constant_speed_settles_to_the_circuit_torque_and_current() {
         let (isd, isq) = drumdrive::model::motor::stator_currents(&law, &psi);
         let amp = isd.hypot(isq);
         let (cd, cq) = c.stator_current_dq(s);
-        assert!(rel(torque, c.torque(s)) < 1e-6, "s = {s}: d-q torque {torque} vs circuit {}", c.torque(s));
-        assert!(rel(amp, cd.hypot(cq)) < 1e-6, "s = {s}: current amplitude {amp} vs {}", cd.hypot(cq));
-        assert!(rel(isd, cd) < 1e-6 && rel(isq, cq) < 1e-6, "s = {s}: ({isd}, {isq}) vs ({cd}, {cq})");
+        assert!(
+            rel(torque, c.torque(s)) < 1e-6,
+            "s = {s}: d-q torque {torque} vs circuit {}",
+            c.torque(s)
+        );
+        assert!(
+            rel(amp, cd.hypot(cq)) < 1e-6,
+            "s = {s}: current amplitude {amp} vs {}",
+            cd.hypot(cq)
+        );
+        assert!(
+            rel(isd, cd) < 1e-6 && rel(isq, cq) < 1e-6,
+            "s = {s}: ({isd}, {isq}) vs ({cd}, {cq})"
+        );
         if s < 0.0 {
             assert!(torque < 0.0, "generating slip gives a braking torque");
         }
@@ -63,7 +77,10 @@ fn loaded_flux_is_a_stationary_point_of_the_dq_model() {
         let psi = Motor::loaded_flux(&d.motor, s);
         let (dpsi, torque) = law.derivatives(&psi, omega_m);
         for v in dpsi {
-            assert!(v.abs() < 1e-9 * law.u_sd, "flux derivative {v} V at the loaded flux, s = {s}");
+            assert!(
+                v.abs() < 1e-9 * law.u_sd,
+                "flux derivative {v} V at the loaded flux, s = {s}"
+            );
         }
         assert!(rel(torque, motor.circuit.torque(s)) < 1e-9);
     }
@@ -91,7 +108,9 @@ fn kloss_defaults_to_the_circuit_breakdown_point() {
     d.motor.model = MotorModel::Kloss;
     let motor = Motor::new(&d.motor);
     let c = Circuit::new(&d.motor);
-    let MotorLaw::Steady(SteadyLaw::Kloss { mk, sk }) = motor.law else { panic!("kloss law") };
+    let MotorLaw::Steady(SteadyLaw::Kloss { mk, sk }) = motor.law else {
+        panic!("kloss law")
+    };
     assert_eq!((mk, sk), (c.breakdown_torque(), c.breakdown_slip()));
     let law = SteadyLaw::Kloss { mk, sk };
     assert!(rel(law.torque(sk, 0.0).0, mk) < 1e-12);
@@ -104,9 +123,14 @@ fn kloss_defaults_to_the_circuit_breakdown_point() {
 fn table_interpolates_linearly_and_reports_speeds_outside_it() {
     let mut d = common::baseline_design();
     d.motor.model = MotorModel::Table;
-    d.motor.table = Some(TorqueTable { speed: vec![140.0, 150.0, 157.0], torque: vec![4000.0, 3000.0, 0.0] });
+    d.motor.table = Some(TorqueTable {
+        speed: vec![140.0, 150.0, 157.0],
+        torque: vec![4000.0, 3000.0, 0.0],
+    });
     let motor = Motor::new(&d.motor);
-    let MotorLaw::Steady(law) = &motor.law else { panic!("steady law") };
+    let MotorLaw::Steady(law) = &motor.law else {
+        panic!("steady law")
+    };
     assert_eq!(law.torque(0.0, 145.0), (3500.0, None));
     assert_eq!(law.torque(0.0, 150.0), (3000.0, None));
     assert!((law.torque(0.0, 153.5).0 - 1500.0).abs() < 1e-9);

@@ -23,7 +23,10 @@ impl Run {
             record_every: 1,
             window: default_window(&p, steps),
         };
-        Run { out: run_case::<f64>(&case, &mut |_| {}).unwrap(), dt: p.dt }
+        Run {
+            out: run_case::<f64>(&case, &mut |_| {}).unwrap(),
+            dt: p.dt,
+        }
     }
 
     /// Samples of column `name` over [a, b) s.
@@ -54,49 +57,96 @@ fn the_paper_picture_where_it_holds_with_the_baseline() {
     // The motor settles by about 0.5 s: the speed stays within 0.05 % of its mean after it.
     let w = dynamic.slice("motor_speed_rad_s", 0.5, 1.0);
     let (wm, _) = mean_sd(w);
-    assert!(w.iter().all(|v| (v - wm).abs() < 5e-4 * wm), "motor speed not settled after 0.5 s");
-    assert!((wm * 60.0 / std::f64::consts::TAU - 1484.8).abs() < 0.2, "loaded speed {wm} rad/s");
+    assert!(
+        w.iter().all(|v| (v - wm).abs() < 5e-4 * wm),
+        "motor speed not settled after 0.5 s"
+    );
+    assert!(
+        (wm * 60.0 / std::f64::consts::TAU - 1484.8).abs() < 0.2,
+        "loaded speed {wm} rad/s"
+    );
 
     // The dynamic motor falls further under the shock and has the larger torque peak.
     let (dd, ds) = (d.motor_speed_drop().unwrap(), s.motor_speed_drop().unwrap());
     assert!(dd > 1.5 * ds, "speed drop dynamic {dd} vs steady-state {ds} rad/s");
     let (td, ts) = (d.peak_motor_torque.unwrap(), s.peak_motor_torque.unwrap());
-    assert!(td.value > 1.1 * ts.value, "torque peak dynamic {} vs steady-state {} N·m", td.value, ts.value);
+    assert!(
+        td.value > 1.1 * ts.value,
+        "torque peak dynamic {} vs steady-state {} N·m",
+        td.value,
+        ts.value
+    );
     // ... and its peak comes before the load drops at 1.1 s, at 80–90 % of breakdown.
-    assert!(dynamic.time(td.step) > 1.05 && dynamic.time(td.step) < 1.1, "torque peak at {} s", dynamic.time(td.step));
-    assert!((0.8..0.9).contains(&(td.value / 5239.0)), "torque peak {} of breakdown", td.value / 5239.0);
+    assert!(
+        dynamic.time(td.step) > 1.05 && dynamic.time(td.step) < 1.1,
+        "torque peak at {} s",
+        dynamic.time(td.step)
+    );
+    assert!(
+        (0.8..0.9).contains(&(td.value / 5239.0)),
+        "torque peak {} of breakdown",
+        td.value / 5239.0
+    );
 
     // Mesh forces rise at once: above the pre-pulse maximum within 20 ms of the shock.
-    let pre_max = dynamic.slice("mesh_force_sp_1_n", 0.9, 1.0).iter().cloned().fold(f64::MIN, f64::max);
+    let pre_max = dynamic
+        .slice("mesh_force_sp_1_n", 0.9, 1.0)
+        .iter()
+        .cloned()
+        .fold(f64::MIN, f64::max);
     let after = dynamic.slice("mesh_force_sp_1_n", 1.0, 1.02);
     assert!(after.iter().any(|&f| f > pre_max), "no prompt rise of the mesh force");
 
     // The motor model hardly changes the sun–planet force: peaks within 5 %.
     let (pd, ps) = (d.peak_sp.unwrap().value, s.peak_sp.unwrap().value);
-    assert!((pd - ps).abs() < 0.05 * ps, "peak sun–planet force dynamic {pd} vs steady-state {ps} N");
+    assert!(
+        (pd - ps).abs() < 0.05 * ps,
+        "peak sun–planet force dynamic {pd} vs steady-state {ps} N"
+    );
 
     // With the stiffness fluctuation ignored the mesh-force fluctuation nearly vanishes.
     let (_, sd_fluct) = mean_sd(dynamic.slice("mesh_force_sp_1_n", 0.9, 1.0));
     let (_, sd_mean) = mean_sd(dynamic_mean.slice("mesh_force_sp_1_n", 0.9, 1.0));
-    assert!(sd_mean < 0.1 * sd_fluct, "force fluctuation {sd_mean} N with mean stiffness vs {sd_fluct} N");
+    assert!(
+        sd_mean < 0.1 * sd_fluct,
+        "force fluctuation {sd_mean} N with mean stiffness vs {sd_fluct} N"
+    );
 
     // isd rises clearly and lags the mesh force.
     let (isd, sp) = (d.peak_isd.unwrap(), d.peak_sp.unwrap());
-    assert!(isd.value > 2.0 * d.steady().unwrap().isd, "isd peak {} vs steady {}", isd.value, d.steady().unwrap().isd);
-    assert!(isd.step > sp.step, "isd peaks at {} s, before the mesh force at {} s", dynamic.time(isd.step), dynamic.time(sp.step));
+    assert!(
+        isd.value > 2.0 * d.steady().unwrap().isd,
+        "isd peak {} vs steady {}",
+        isd.value,
+        d.steady().unwrap().isd
+    );
+    assert!(
+        isd.step > sp.step,
+        "isd peaks at {} s, before the mesh force at {} s",
+        dynamic.time(isd.step),
+        dynamic.time(sp.step)
+    );
 
     // The mesh-frequency perturbation barely reaches the stator current: its relative
     // fluctuation is far below the mesh force's.
     let (am, asd) = mean_sd(dynamic.slice("stator_current_amp_a", 0.9, 1.0));
     let (fm, fsd) = mean_sd(dynamic.slice("mesh_force_sp_1_n", 0.9, 1.0));
-    assert!(asd / am < 0.01 * fsd / fm, "current {:.2e} vs mesh force {:.2e} relative fluctuation", asd / am, fsd / fm);
+    assert!(
+        asd / am < 0.01 * fsd / fm,
+        "current {:.2e} vs mesh force {:.2e} relative fluctuation",
+        asd / am,
+        fsd / fm
+    );
 
     // Where this baseline differs from the paper (MODEL.md §8): a motor loaded near its rating
     // draws mostly active current, so the phase-current amplitude does show the shock; and the
     // dynamic model does not run slower at steady load, since it settles to the exact circuit.
     assert!(d.peak_current_amp.unwrap().value > 2.0 * d.steady().unwrap().current_amp);
     let (wd, ws) = (d.steady().unwrap().motor_speed, s.steady().unwrap().motor_speed);
-    assert!((wd - ws).abs() < 1e-4 * ws, "steady speeds dynamic {wd} vs steady-state {ws}");
+    assert!(
+        (wd - ws).abs() < 1e-4 * ws,
+        "steady speeds dynamic {wd} vs steady-state {ws}"
+    );
     // The mesh forces come back within 5 % (one-mesh-period mean) about 0.25–0.3 s after the pulse.
     let per = (1.0 / 36.42 / dynamic.dt).round() as usize;
     let f = dynamic.out.series.column("mesh_force_sp_1_n").unwrap();
@@ -107,5 +157,8 @@ fn the_paper_picture_where_it_holds_with_the_baseline() {
         .last()
         .unwrap();
     let back = dynamic.time(last_out as i64) - 1.1;
-    assert!((0.2..0.32).contains(&back), "mesh force back within 5 % {back} s after the pulse");
+    assert!(
+        (0.2..0.32).contains(&back),
+        "mesh force back within 5 % {back} s after the pulse"
+    );
 }

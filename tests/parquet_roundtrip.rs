@@ -33,29 +33,15 @@ fn sample_table() -> Table {
     table.push("t_s", Column::F64(special_f64()));
     table.push(
         "peak",
-        Column::OptF64(
-            (0..rows)
-                .map(|i| (i % 3 != 0).then_some(i as f64 - 4.0))
-                .collect(),
-        ),
+        Column::OptF64((0..rows).map(|i| (i % 3 != 0).then_some(i as f64 - 4.0)).collect()),
     );
-    table.push(
-        "step",
-        Column::I64((0..rows as i64).map(|i| i - 3).collect()),
-    );
+    table.push("step", Column::I64((0..rows as i64).map(|i| i - 3).collect()));
     table.push(
         "failed_at",
-        Column::OptI64(
-            (0..rows as i64)
-                .map(|i| (i % 2 == 0).then_some(i * 1000))
-                .collect(),
-        ),
+        Column::OptI64((0..rows as i64).map(|i| (i % 2 == 0).then_some(i * 1000)).collect()),
     );
     table.push("ok", Column::Bool((0..rows).map(|i| i % 4 == 1).collect()));
-    table.push(
-        "label",
-        Column::Utf8((0..rows).map(|i| format!("run-{i} µ")).collect()),
-    );
+    table.push("label", Column::Utf8((0..rows).map(|i| format!("run-{i} µ")).collect()));
     table.push(
         "tooth_load",
         Column::ListF64(
@@ -109,15 +95,7 @@ fn schema_names_order_types_and_nullability_round_trip() {
     let read = read_table(&path).unwrap();
     assert_eq!(
         read.column_names(),
-        [
-            "t_s",
-            "peak",
-            "step",
-            "failed_at",
-            "ok",
-            "label",
-            "tooth_load"
-        ]
+        ["t_s", "peak", "step", "failed_at", "ok", "label", "tooth_load"]
     );
     let item = Arc::new(Field::new_list_field(DataType::Float64, false));
     assert_eq!(read.schema().fields().len(), 7);
@@ -192,11 +170,7 @@ fn metadata_lands_in_the_parquet_footer() {
     for column in footer.row_group(0).columns() {
         assert_eq!(column.compression(), parquet::basic::Compression::SNAPPY);
     }
-    let key_values = footer
-        .file_metadata()
-        .key_value_metadata()
-        .cloned()
-        .unwrap();
+    let key_values = footer.file_metadata().key_value_metadata().cloned().unwrap();
     for (key, value) in metadata() {
         let found = key_values.iter().find(|kv| kv.key == key).unwrap();
         assert_eq!(found.value.as_deref(), Some(value.as_str()));

@@ -34,9 +34,19 @@ fn rel(a: f64, b: f64) -> f64 {
 }
 
 fn deviation_form<T: drumdrive::model::real::Real>(p: &Params<f64>, steps: u64) -> Figures {
-    let case = Case { params: p, initial: synchronous(p), steps, record_every: steps, window: default_window(p, steps) };
+    let case = Case {
+        params: p,
+        initial: synchronous(p),
+        steps,
+        record_every: steps,
+        window: default_window(p, steps),
+    };
     let s = run_case::<T>(&case, &mut |_| {}).unwrap().stats;
-    Figures { mean_force: s.steady().unwrap().sp_force, drop: s.motor_speed_drop().unwrap(), peak: s.peak_sp.unwrap().value }
+    Figures {
+        mean_force: s.steady().unwrap().sp_force,
+        drop: s.motor_speed_drop().unwrap(),
+        peak: s.peak_sp.unwrap().value,
+    }
 }
 
 /// RK4 in f32 on absolute angles Θ and speeds Θ̇ of motor, sun, ring, carrier, drum and
@@ -44,7 +54,9 @@ fn deviation_form<T: drumdrive::model::real::Real>(p: &Params<f64>, steps: u64) 
 fn naive_absolute_f32(p64: &Params<f64>, steps: u64) -> Figures {
     let p: Params<f32> = p64.cast();
     let m = &p.mech;
-    let MotorLaw::Dq(law) = &p.motor.law else { panic!("d-q case") };
+    let MotorLaw::Dq(law) = &p.motor.law else {
+        panic!("d-q case")
+    };
     let np = p.planets;
     let nb = 5 + np; // bodies: motor, sun, ring, carrier, drum, planets
     let dim = 2 * nb + 4;
@@ -75,11 +87,35 @@ fn naive_absolute_f32(p64: &Params<f64>, steps: u64) -> Figures {
         for n in 0..np {
             let (rs, rp) = (th[1] - th[3], th[5 + n] - th[3]);
             let (ws, wp) = (w[1] - w[3], w[5 + n] - w[3]);
-            let pe = MeshPosition { phi_int: 0, small: 16.0 * rs / two_pi, offset1: 0, offset2: 0 };
-            let fe = mesh(&p.sp, &pe, &p.teeth.sun, &p.teeth.planet_sun[n], m.rbs * rs + m.rbp * rp, m.rbs * ws + m.rbp * wp);
+            let pe = MeshPosition {
+                phi_int: 0,
+                small: 16.0 * rs / two_pi,
+                offset1: 0,
+                offset2: 0,
+            };
+            let fe = mesh(
+                &p.sp,
+                &pe,
+                &p.teeth.sun,
+                &p.teeth.planet_sun[n],
+                m.rbs * rs + m.rbp * rp,
+                m.rbs * ws + m.rbp * wp,
+            );
             let rr = th[2] - th[3];
-            let pi = MeshPosition { phi_int: 0, small: -26.0 * rp / two_pi, offset1: 13, offset2: 0 };
-            let fi = mesh(&p.pr, &pi, &p.teeth.planet_ring[n], &p.teeth.ring, m.rbr * rr - m.rbp * rp, m.rbr * (w[2] - w[3]) - m.rbp * wp);
+            let pi = MeshPosition {
+                phi_int: 0,
+                small: -26.0 * rp / two_pi,
+                offset1: 13,
+                offset2: 0,
+            };
+            let fi = mesh(
+                &p.pr,
+                &pi,
+                &p.teeth.planet_ring[n],
+                &p.teeth.ring,
+                m.rbr * rr - m.rbp * rp,
+                m.rbr * (w[2] - w[3]) - m.rbp * wp,
+            );
             se += fe.force;
             si += fi.force;
             if n == 0 {
@@ -122,12 +158,20 @@ fn naive_absolute_f32(p64: &Params<f64>, steps: u64) -> Figures {
             peak = peak.max(force as f64);
         }
     }
-    Figures { mean_force: sum / count as f64, drop: sum_speed / count as f64 - min_speed, peak }
+    Figures {
+        mean_force: sum / count as f64,
+        drop: sum_speed / count as f64 - min_speed,
+        peak,
+    }
 }
 
 fn agree(a: Figures, b: Figures) -> Result<(), String> {
     let checks = [
-        ("mean mesh force before the pulse", rel(a.mean_force, b.mean_force), 1e-4),
+        (
+            "mean mesh force before the pulse",
+            rel(a.mean_force, b.mean_force),
+            1e-4,
+        ),
         ("motor speed drop", rel(a.drop, b.drop), 1e-3),
         ("peak mesh force", rel(a.peak, b.peak), 1e-2),
     ];
@@ -149,5 +193,8 @@ fn f32_and_f64_deviation_forms_agree_and_naive_absolute_f32_does_not() {
     let naive = naive_absolute_f32(&p, steps);
     eprintln!("naive f32 {naive:?}");
     let verdict = agree(naive, f64_form).expect_err("the naive absolute-angle f32 integration passed");
-    assert!(verdict.starts_with("mean mesh force"), "naive f32 should already lose the mean force: {verdict}");
+    assert!(
+        verdict.starts_with("mean mesh force"),
+        "naive f32 should already lose the mean force: {verdict}"
+    );
 }

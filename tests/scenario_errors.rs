@@ -20,9 +20,7 @@ const SHIPPED: [&str; 5] = [
 ];
 
 fn scenario_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
-        .join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name)
 }
 
 /// `text` with the line `key = …` of table `[section]` (header as written, e.g.
@@ -49,9 +47,7 @@ fn set(text: &str, section: &str, key: &str, value: &str) -> String {
 
 /// The baseline with several `(section, key, value)` settings.
 fn base_with(settings: &[(&str, &str, &str)]) -> String {
-    settings
-        .iter()
-        .fold(BASE.to_string(), |t, (s, k, v)| set(&t, s, k, v))
+    settings.iter().fold(BASE.to_string(), |t, (s, k, v)| set(&t, s, k, v))
 }
 
 /// `text` without the line `key = …` (anywhere).
@@ -138,24 +134,9 @@ fn shipped_scenarios_are_the_four_paper_cases_and_the_loaded_start() {
     use drumdrive::model::design::{MotorModel::*, StiffnessModel::*};
     let cases = [
         ("paper-dynamic.toml", Dq, Fluctuating, Start::Synchronous),
-        (
-            "paper-steady.toml",
-            Circuit,
-            Fluctuating,
-            Start::Synchronous,
-        ),
-        (
-            "paper-dynamic-mean-stiffness.toml",
-            Dq,
-            Mean,
-            Start::Synchronous,
-        ),
-        (
-            "paper-steady-mean-stiffness.toml",
-            Circuit,
-            Mean,
-            Start::Synchronous,
-        ),
+        ("paper-steady.toml", Circuit, Fluctuating, Start::Synchronous),
+        ("paper-dynamic-mean-stiffness.toml", Dq, Mean, Start::Synchronous),
+        ("paper-steady-mean-stiffness.toml", Circuit, Mean, Start::Synchronous),
         ("paper-dynamic-loaded.toml", Dq, Fluctuating, Start::Loaded),
     ];
     let base = load("paper-dynamic.toml").design();
@@ -177,10 +158,7 @@ fn paper_dynamic_is_the_model_md_baseline() {
     let s = Scenario::from_path(&scenario_path("paper-dynamic.toml")).unwrap();
     assert_eq!(s.design(), common::baseline_design());
     let run = s.run();
-    assert_eq!(
-        (run.t_end, run.dt, run.start),
-        (2.0, 5e-6, Start::Synchronous)
-    );
+    assert_eq!((run.t_end, run.dt, run.start), (2.0, 5e-6, Start::Synchronous));
 }
 
 #[test]
@@ -199,9 +177,7 @@ fn computed_contact_ratios_of_the_baseline_are_valid() {
 #[test]
 fn unknown_field_is_rejected_naming_it() {
     let text = BASE.replace("[drum]", "[drum]\ncolour = \"red\"");
-    let msg = Scenario::from_toml_str(&text, "<variant>")
-        .unwrap_err()
-        .to_string();
+    let msg = Scenario::from_toml_str(&text, "<variant>").unwrap_err().to_string();
     assert!(msg.contains("colour") && msg.contains("line"), "{msg}");
     assert!(msg.contains("<variant>"), "{msg}");
 }
@@ -209,9 +185,7 @@ fn unknown_field_is_rejected_naming_it() {
 #[test]
 fn unknown_section_is_rejected_naming_it() {
     let text = format!("{BASE}\n[sttudy]\nn = 3\n");
-    let msg = Scenario::from_toml_str(&text, "<variant>")
-        .unwrap_err()
-        .to_string();
+    let msg = Scenario::from_toml_str(&text, "<variant>").unwrap_err().to_string();
     assert!(msg.contains("sttudy"), "{msg}");
 }
 
@@ -268,30 +242,17 @@ fn motor_values_must_be_positive() {
 
 #[test]
 fn pole_pairs_at_least_one() {
-    rejects(
-        &base_with(&[("[motor]", "p", "0")]),
-        &["motor.p = 0:", "must be ≥ 1"],
-    );
+    rejects(&base_with(&[("[motor]", "p", "0")]), &["motor.p = 0:", "must be ≥ 1"]);
 }
 
 #[test]
 fn kloss_overrides_must_be_positive() {
-    let kloss = BASE.replace(
-        "model = \"dq\"",
-        "model = \"kloss\"\nmk = 5000.0\nsk = 0.07",
-    );
+    let kloss = BASE.replace("model = \"dq\"", "model = \"kloss\"\nmk = 5000.0\nsk = 0.07");
     valid(&kloss);
     for (key, v) in [("mk", "-5000.0"), ("sk", "0.0"), ("sk", "nan")] {
         let text = set(&kloss, "[motor]", key, v);
-        let shown = if v == "nan" {
-            "NaN"
-        } else {
-            v.trim_end_matches(".0")
-        };
-        rejects(
-            &text,
-            &[&format!("motor.{key} = {shown}:"), "must be finite and > 0"],
-        );
+        let shown = if v == "nan" { "NaN" } else { v.trim_end_matches(".0") };
+        rejects(&text, &[&format!("motor.{key} = {shown}:"), "must be finite and > 0"]);
     }
 }
 
@@ -304,10 +265,7 @@ fn table_motor(speed: &str, torque: &str) -> String {
 #[test]
 fn table_motor_needs_a_table() {
     let text = BASE.replace("model = \"dq\"", "model = \"table\"");
-    rejects(
-        &text,
-        &["motor.model = \"table\":", "needs a [motor.table]"],
-    );
+    rejects(&text, &["motor.model = \"table\":", "needs a [motor.table]"]);
 }
 
 #[test]
@@ -330,10 +288,7 @@ fn table_needs_two_points() {
 fn table_lengths_must_match() {
     rejects(
         &table_motor("[0.0, 150.0, 157.1]", "[1.0, 2.0]"),
-        &[
-            "motor.table.torque = (length 2):",
-            "one torque per speed (3 speeds)",
-        ],
+        &["motor.table.torque = (length 2):", "one torque per speed (3 speeds)"],
     );
 }
 
@@ -375,10 +330,7 @@ fn shaft_dampings_non_negative() {
     for key in ["c_mpe", "c_pd"] {
         rejects_values("[shafts]", key, &NEGATIVE, "must be finite and ≥ 0");
     }
-    valid(&base_with(&[
-        ("[shafts]", "c_mpe", "0.0"),
-        ("[shafts]", "c_pd", "0.0"),
-    ]));
+    valid(&base_with(&[("[shafts]", "c_mpe", "0.0"), ("[shafts]", "c_pd", "0.0")]));
 }
 
 // ---- planetary stage (MODEL.md §2, §3) ----
@@ -421,10 +373,7 @@ fn mesh_and_ring_damping_non_negative() {
 fn backlash_positive_when_given() {
     let with = |b: &str| BASE.replace("[planetary]", &format!("[planetary]\nbacklash = {b}"));
     valid(&with("1.0e-4"));
-    rejects(
-        &with("0.0"),
-        &["planetary.backlash = 0:", "must be finite and > 0"],
-    );
+    rejects(&with("0.0"), &["planetary.backlash = 0:", "must be finite and > 0"]);
     rejects(
         &with("-1.0e-4"),
         &["planetary.backlash = -0.0001:", "must be finite and > 0"],
@@ -445,12 +394,7 @@ fn pressure_angle_in_open_quarter_turn() {
 
 #[test]
 fn shape_factor_in_unit_interval() {
-    rejects_values(
-        "[planetary]",
-        "shape_a",
-        &[1.0, -0.1, f64::NAN],
-        "must be in [0, 1)",
-    );
+    rejects_values("[planetary]", "shape_a", &[1.0, -0.1, f64::NAN], "must be in [0, 1)");
     valid(&base_with(&[("[planetary]", "shape_a", "0.0")]));
 }
 
@@ -468,10 +412,7 @@ fn tip_relief_at_most_half() {
 #[test]
 fn ring_teeth_must_match() {
     let msg = invalid(&base_with(&[("[planetary]", "zr", "60")]));
-    assert!(
-        msg.contains("planetary.zr = 60: must equal zs + 2·zp = 68"),
-        "{msg}"
-    );
+    assert!(msg.contains("planetary.zr = 60: must equal zs + 2·zp = 68"), "{msg}");
 }
 
 #[test]
@@ -495,12 +436,7 @@ fn planet_count_in_range() {
 fn planets_must_fit() {
     rejects(
         &base_with(&[("[planetary]", "n", "6")]),
-        &[
-            "planetary.n = 6:",
-            "the planets do not fit",
-            "0.1680 m",
-            "0.2240 m",
-        ],
+        &["planetary.n = 6:", "the planets do not fit", "0.1680 m", "0.2240 m"],
     );
 }
 
@@ -543,18 +479,8 @@ fn tooth_override(lines: &str) -> String {
 #[test]
 fn error_values_finite() {
     rejects_values("[errors]", "f_fa", &NEGATIVE, "must be finite and ≥ 0");
-    rejects_values(
-        "[errors]",
-        "f_pt",
-        &[f64::NAN, f64::INFINITY],
-        "must be finite",
-    );
-    rejects_values(
-        "[errors]",
-        "phi",
-        &[f64::NAN, f64::NEG_INFINITY],
-        "must be finite",
-    );
+    rejects_values("[errors]", "f_pt", &[f64::NAN, f64::INFINITY], "must be finite");
+    rejects_values("[errors]", "phi", &[f64::NAN, f64::NEG_INFINITY], "must be finite");
 }
 
 #[test]
@@ -575,9 +501,7 @@ fn valid_tooth_overrides() {
     valid(&tooth_override(
         "gear = \"planet\"\nplanet = 4\ntooth = 25\nflank = \"ring\"\nf_fa = 2.0e-6",
     ));
-    valid(&tooth_override(
-        "gear = \"ring\"\ntooth = 67\nf_pt = 5.0e-6",
-    ));
+    valid(&tooth_override("gear = \"ring\"\ntooth = 67\nf_pt = 5.0e-6"));
 }
 
 #[test]
@@ -603,13 +527,7 @@ fn planet_override_needs_its_planet() {
     );
     for n in ["0", "5"] {
         let text = tooth_override(&format!("gear = \"planet\"\nplanet = {n}\ntooth = 0"));
-        rejects(
-            &text,
-            &[
-                &format!("errors.tooth[0].planet = {n}:"),
-                "must be in 1..=4",
-            ],
-        );
+        rejects(&text, &[&format!("errors.tooth[0].planet = {n}:"), "must be in 1..=4"]);
     }
 }
 
@@ -617,10 +535,7 @@ fn planet_override_needs_its_planet() {
 fn only_planet_overrides_name_a_planet() {
     rejects(
         &tooth_override("gear = \"sun\"\nplanet = 1\ntooth = 0"),
-        &[
-            "errors.tooth[0].planet = 1:",
-            "only planet teeth name a planet",
-        ],
+        &["errors.tooth[0].planet = 1:", "only planet teeth name a planet"],
     );
 }
 
@@ -628,10 +543,7 @@ fn only_planet_overrides_name_a_planet() {
 fn only_planet_teeth_have_flanks() {
     rejects(
         &tooth_override("gear = \"ring\"\ntooth = 0\nflank = \"sun\""),
-        &[
-            "errors.tooth[0].flank = \"sun\":",
-            "only planet teeth have flanks",
-        ],
+        &["errors.tooth[0].flank = \"sun\":", "only planet teeth have flanks"],
     );
 }
 
@@ -650,12 +562,7 @@ fn beta_non_negative() {
 
 #[test]
 fn pick_ripple_non_negative_with_picks() {
-    let ripple = |a: &str, n: &str| {
-        BASE.replace(
-            "beta = 0.0",
-            &format!("beta = 0.0\na_pick = {a}\nn_pick = {n}"),
-        )
-    };
+    let ripple = |a: &str, n: &str| BASE.replace("beta = 0.0", &format!("beta = 0.0\na_pick = {a}\nn_pick = {n}"));
     valid(&ripple("0.05", "3"));
     valid(&ripple("0.0", "0"));
     rejects(
@@ -664,10 +571,7 @@ fn pick_ripple_non_negative_with_picks() {
     );
     rejects(
         &ripple("0.05", "0"),
-        &[
-            "load.n_pick = 0:",
-            "must be ≥ 1 when load.a_pick = 0.05 > 0",
-        ],
+        &["load.n_pick = 0:", "must be ≥ 1 when load.a_pick = 0.05 > 0"],
     );
 }
 
@@ -678,22 +582,14 @@ fn pulse_start_non_negative() {
 
 #[test]
 fn pulse_width_positive() {
-    rejects_values(
-        "[[load.pulse]]",
-        "w",
-        &NON_POSITIVE,
-        "must be finite and > 0",
-    );
+    rejects_values("[[load.pulse]]", "w", &NON_POSITIVE, "must be finite and > 0");
 }
 
 #[test]
 fn pulse_rise_within_half_width() {
     rejects(
         &base_with(&[("[[load.pulse]]", "tau", "0.06")]),
-        &[
-            "load.pulse[0].tau = 0.06:",
-            "must be in [0, w/2] = [0, 0.05] s",
-        ],
+        &["load.pulse[0].tau = 0.06:", "must be in [0, w/2] = [0, 0.05] s"],
     );
     rejects_values("[[load.pulse]]", "tau", &NEGATIVE, "must be finite and ≥ 0");
     valid(&base_with(&[("[[load.pulse]]", "tau", "0.05")]));
@@ -776,11 +672,7 @@ fn t_end_on_the_step_grid() {
         400_000
     );
     assert_eq!(
-        valid(&base_with(&[
-            ("[run]", "t_end", "0.1"),
-            ("[run]", "dt", "1.0e-5")
-        ]))
-        .steps(),
+        valid(&base_with(&[("[run]", "t_end", "0.1"), ("[run]", "dt", "1.0e-5")])).steps(),
         10_000
     );
 }
@@ -796,10 +688,7 @@ fn t_end_at_least_one_step() {
 #[test]
 fn dt_within_the_rk4_stability_limit() {
     let limits = dt_limits(&valid(BASE).params());
-    assert!(
-        limits.max_stable_s > 80e-6 && limits.max_stable_s < 90e-6,
-        "{limits:?}"
-    );
+    assert!(limits.max_stable_s > 80e-6 && limits.max_stable_s < 90e-6, "{limits:?}");
     let stable = format!("{:.3e} s", limits.max_stable_s);
     let recommended = format!("{:.3e} s", limits.recommended_s);
     rejects(

@@ -16,8 +16,14 @@ pub fn modes(path: &Path) -> anyhow::Result<()> {
         Some(f) => println!("mesh frequency at the loaded steady speed: {f:.3} Hz"),
         None => println!("mesh frequency: no loaded steady state (base load above breakdown)"),
     }
-    println!("largest stable RK4 step: {:.3} µs (2√2/ωmax at the stiffest instant)", r.dt.max_stable_s * 1e6);
-    println!("recommended step: {:.3} µs (1/40 of the shortest period at mean stiffness)", r.dt.recommended_s * 1e6);
+    println!(
+        "largest stable RK4 step: {:.3} µs (2√2/ωmax at the stiffest instant)",
+        r.dt.max_stable_s * 1e6
+    );
+    println!(
+        "recommended step: {:.3} µs (1/40 of the shortest period at mean stiffness)",
+        r.dt.recommended_s * 1e6
+    );
     println!("scenario step: {:.3} µs", scenario.run().dt * 1e6);
     Ok(())
 }

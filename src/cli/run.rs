@@ -68,14 +68,25 @@ fn print_summary(s: &InstanceStats, dt: f64) {
     );
     if let Some(st) = s.steady() {
         println!("steady before the window:");
-        println!("  motor speed        {:>14.4} rad/s ({:.2} rpm)", st.motor_speed, st.motor_speed * 60.0 / std::f64::consts::TAU);
-        println!("  drum speed         {:>14.5} rad/s ({:.3} rpm)", st.drum_speed, st.drum_speed * 60.0 / std::f64::consts::TAU);
+        println!(
+            "  motor speed        {:>14.4} rad/s ({:.2} rpm)",
+            st.motor_speed,
+            st.motor_speed * 60.0 / std::f64::consts::TAU
+        );
+        println!(
+            "  drum speed         {:>14.5} rad/s ({:.3} rpm)",
+            st.drum_speed,
+            st.drum_speed * 60.0 / std::f64::consts::TAU
+        );
         println!("  motor torque       {:>14.2} N·m", st.motor_torque);
         println!("  sun torque         {:>14.1} N·m", st.sun_torque);
         println!("  sun–planet force   {:>14.1} N (mean over planets)", st.sp_force);
         println!("  planet–ring force  {:>14.1} N (mean over planets)", st.pr_force);
         if s.peak_current_amp.is_some() {
-            println!("  stator current     {:>14.2} A amplitude, isd {:.2} A", st.current_amp, st.isd);
+            println!(
+                "  stator current     {:>14.2} A amplitude, isd {:.2} A",
+                st.current_amp, st.isd
+            );
         }
     }
     println!("{:<22} {:>16} {:>12}", "in the window", "value", "time, s");
@@ -100,7 +111,10 @@ fn print_summary(s: &InstanceStats, dt: f64) {
         Some(k) => println!("{:<22} {:>16.6} s", "motor recovery", k as f64 * dt),
         None => println!("{:<22} {:>16}", "motor recovery", "not within the window"),
     }
-    println!("separations            {} sun–planet, {} planet–ring", s.separations_sp, s.separations_pr);
+    println!(
+        "separations            {} sun–planet, {} planet–ring",
+        s.separations_sp, s.separations_pr
+    );
     match s.stall_step {
         Some(k) => println!("STALL: slip beyond the breakdown slip at {:.6} s", k as f64 * dt),
         None => println!("no stall"),

@@ -23,8 +23,15 @@ pub fn kinetic(p: &Params<f64>, s: &State<f64>) -> f64 {
     let lay = Layout { planets: p.planets };
     let m = &p.mech;
     let [wm, ws, wr, wc, wd] = speeds(p, s);
-    let planets: f64 = (0..p.planets).map(|n| (m.kp * wc + s.y[lay.qdot(QP + n)]).powi(2)).sum();
-    0.5 * (m.j_mpe * wm * wm + m.j_s * ws * ws + m.j_r * wr * wr + m.j_carrier * wc * wc + m.j_d * wd * wd + m.j_p * planets)
+    let planets: f64 = (0..p.planets)
+        .map(|n| (m.kp * wc + s.y[lay.qdot(QP + n)]).powi(2))
+        .sum();
+    0.5 * (m.j_mpe * wm * wm
+        + m.j_s * ws * ws
+        + m.j_r * wr * wr
+        + m.j_carrier * wc * wc
+        + m.j_d * wd * wd
+        + m.j_p * planets)
 }
 
 /// Line-of-action compressions `(δEn, δIn)` and their rates of planet `n`, m and m/s.

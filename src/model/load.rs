@@ -24,10 +24,16 @@ impl GridTime {
         let x = t / dt;
         let nearest = x.round();
         if (x - nearest).abs() <= GRID_SNAP_STEPS * nearest.abs().max(1.0) {
-            return GridTime { step: nearest as i64, frac: 0.0 };
+            return GridTime {
+                step: nearest as i64,
+                frac: 0.0,
+            };
         }
         let step = x.floor();
-        GridTime { step: step as i64, frac: x - step }
+        GridTime {
+            step: step as i64,
+            frac: x - step,
+        }
     }
 
     /// Signed steps from `self` to the stage time `(n, c)`: `(n − step) + (c − frac)`.

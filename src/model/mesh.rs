@@ -26,11 +26,19 @@ pub struct ToothError<T> {
 impl ToothError<f64> {
     /// From the MODEL.md §2 record `(f_pt, f_fα, φ)`.
     pub fn new(f_pt: f64, f_fa: f64, phi: f64) -> Self {
-        ToothError { pt: f_pt, a: f_fa * phi.cos(), b: f_fa * phi.sin() }
+        ToothError {
+            pt: f_pt,
+            a: f_fa * phi.cos(),
+            b: f_fa * phi.sin(),
+        }
     }
 
     pub fn cast<T: Real>(&self) -> ToothError<T> {
-        ToothError { pt: T::of(self.pt), a: T::of(self.a), b: T::of(self.b) }
+        ToothError {
+            pt: T::of(self.pt),
+            a: T::of(self.a),
+            b: T::of(self.b),
+        }
     }
 }
 
@@ -209,7 +217,12 @@ pub fn evaluate<T: Real>(
     let cycle = pos.phi_int + fl.to_i64().expect("mesh position is finite");
     let two_pi = T::TAU();
     let zero = T::zero();
-    let mut out = MeshState { force: zero, cycle, in_zone: 0, contact: 0 };
+    let mut out = MeshState {
+        force: zero,
+        cycle,
+        in_zone: 0,
+        contact: 0,
+    };
     // Mean-stiffness variant: stiffness-weighted error of the pairs in the zone.
     let (mut k_sum, mut ke_sum) = (zero, zero);
     for j in 0..law.pairs {

@@ -164,14 +164,8 @@ pub fn absolute_system(p: &Params<f64>, stiffness: MeshStiffness) -> Linearised 
     sys.spring(c.k_ring, &[(RING, 1.0)]);
     for n in 0..p.planets {
         let planet = PLANET + n;
-        sys.spring(
-            k_e,
-            &[(SUN, c.rbs), (planet, c.rbp), (CARRIER, -c.rbs - c.rbp)],
-        );
-        sys.spring(
-            k_i,
-            &[(RING, c.rbr), (planet, -c.rbp), (CARRIER, -c.rbr + c.rbp)],
-        );
+        sys.spring(k_e, &[(SUN, c.rbs), (planet, c.rbp), (CARRIER, -c.rbs - c.rbp)]);
+        sys.spring(k_i, &[(RING, c.rbr), (planet, -c.rbp), (CARRIER, -c.rbr + c.rbp)]);
     }
     sys
 }
@@ -184,27 +178,15 @@ pub fn absolute_system(p: &Params<f64>, stiffness: MeshStiffness) -> Linearised 
 /// # Panics
 /// If `m` is not positive definite or the shapes disagree.
 pub fn eigenvalues(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Vec<f64> {
-    assert_eq!(
-        m.shape(),
-        k.shape(),
-        "mass and stiffness matrices differ in shape"
-    );
-    let l = Cholesky::new(m.clone())
-        .expect("mass matrix is positive definite")
-        .l();
-    let l_inv_k = l
-        .solve_lower_triangular(k)
-        .expect("Cholesky factor is regular");
+    assert_eq!(m.shape(), k.shape(), "mass and stiffness matrices differ in shape");
+    let l = Cholesky::new(m.clone()).expect("mass matrix is positive definite").l();
+    let l_inv_k = l.solve_lower_triangular(k).expect("Cholesky factor is regular");
     // (L⁻¹·K)ᵀ = K·L⁻ᵀ because K is symmetric, so this is L⁻¹·K·L⁻ᵀ.
     let a = l
         .solve_lower_triangular(&l_inv_k.transpose())
         .expect("Cholesky factor is regular");
     let a = (&a + a.transpose()) * 0.5;
-    let mut w: Vec<f64> = SymmetricEigen::new(a)
-        .eigenvalues
-        .iter()
-        .map(|&v| v.max(0.0))
-        .collect();
+    let mut w: Vec<f64> = SymmetricEigen::new(a).eigenvalues.iter().map(|&v| v.max(0.0)).collect();
     w.sort_by(f64::total_cmp);
     w
 }
@@ -259,8 +241,7 @@ pub fn dt_limits(p: &Params<f64>) -> DtLimits {
 /// §6: both meshes advance `Φ = zr·θc/2π`; baseline ≈ 36.4 Hz, §7). `None` when the base load
 /// exceeds the breakdown torque and there is no loaded steady state.
 pub fn mesh_frequency_hz(p: &Params<f64>) -> Option<f64> {
-    p.steady_motor_speed
-        .map(|omega_m| p.mech.zr_2pi * omega_m / p.mech.km)
+    p.steady_motor_speed.map(|omega_m| p.mech.zr_2pi * omega_m / p.mech.km)
 }
 
 /// What the `modes` command reports.

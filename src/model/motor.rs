@@ -70,8 +70,7 @@ impl Circuit {
     /// `s = 0`, valid for `s < 0`).
     pub fn torque(&self, s: f64) -> f64 {
         let x = self.xth + self.xlr;
-        3.0 * self.uth * self.uth * self.rr * s
-            / (self.omega_s * ((self.rth * s + self.rr).powi(2) + s * s * x * x))
+        3.0 * self.uth * self.uth * self.rr * s / (self.omega_s * ((self.rth * s + self.rr).powi(2) + s * s * x * x))
     }
 
     /// Breakdown slip `sk = Rr / sqrt(Rth² + (Xth + Xlr)²)` (MODEL.md §9).
@@ -82,8 +81,7 @@ impl Circuit {
     /// Breakdown torque `Mk = 3·Uth² / (2·ωs·(Rth + sqrt(Rth² + (Xth + Xlr)²)))`, N·m
     /// (MODEL.md §9).
     pub fn breakdown_torque(&self) -> f64 {
-        3.0 * self.uth * self.uth
-            / (2.0 * self.omega_s * (self.rth + self.rth.hypot(self.xth + self.xlr)))
+        3.0 * self.uth * self.uth / (2.0 * self.omega_s * (self.rth + self.rth.hypot(self.xth + self.xlr)))
     }
 
     /// Rotor branch admittance `1/(Rr/s + jXlr) = s/(Rr + j·s·Xlr)`, S (finite at s = 0).
@@ -242,7 +240,10 @@ impl Motor<f64> {
             }
             MotorModel::Table => {
                 let t = m.table.as_ref().expect("validated: table motor has a table");
-                let law = SteadyLaw::Table { speed: t.speed.clone(), torque: t.torque.clone() };
+                let law = SteadyLaw::Table {
+                    speed: t.speed.clone(),
+                    torque: t.torque.clone(),
+                };
                 let sk = table_breakdown_slip(&circuit, &t.speed, &t.torque);
                 (MotorLaw::Steady(law), sk)
             }
@@ -264,7 +265,13 @@ impl Motor<f64> {
             }
         };
         let has_currents = matches!(m.model, MotorModel::Circuit | MotorModel::Dq);
-        Motor { omega_s: circuit.omega_s, circuit, law, sk, has_currents }
+        Motor {
+            omega_s: circuit.omega_s,
+            circuit,
+            law,
+            sk,
+            has_currents,
+        }
     }
 
     /// Steady-state torque of the characteristic in use at slip `s` (the circuit for the d-q
@@ -306,12 +313,16 @@ impl Motor<f64> {
     /// Rounds the per-stage law to another precision.
     pub fn cast<T: Real>(&self) -> Motor<T> {
         let law = match &self.law {
-            MotorLaw::Steady(SteadyLaw::Circuit { c, rth, rr, x }) => {
-                MotorLaw::Steady(SteadyLaw::Circuit { c: T::of(*c), rth: T::of(*rth), rr: T::of(*rr), x: T::of(*x) })
-            }
-            MotorLaw::Steady(SteadyLaw::Kloss { mk, sk }) => {
-                MotorLaw::Steady(SteadyLaw::Kloss { mk: T::of(*mk), sk: T::of(*sk) })
-            }
+            MotorLaw::Steady(SteadyLaw::Circuit { c, rth, rr, x }) => MotorLaw::Steady(SteadyLaw::Circuit {
+                c: T::of(*c),
+                rth: T::of(*rth),
+                rr: T::of(*rr),
+                x: T::of(*x),
+            }),
+            MotorLaw::Steady(SteadyLaw::Kloss { mk, sk }) => MotorLaw::Steady(SteadyLaw::Kloss {
+                mk: T::of(*mk),
+                sk: T::of(*sk),
+            }),
             MotorLaw::Steady(SteadyLaw::Table { speed, torque }) => MotorLaw::Steady(SteadyLaw::Table {
                 speed: speed.iter().map(|&v| T::of(v)).collect(),
                 torque: torque.iter().map(|&v| T::of(v)).collect(),
@@ -327,7 +338,13 @@ impl Motor<f64> {
                 ls_d: T::of(d.ls_d),
             }),
         };
-        Motor { circuit: self.circuit.clone(), law, omega_s: T::of(self.omega_s), sk: self.sk, has_currents: self.has_currents }
+        Motor {
+            circuit: self.circuit.clone(),
+            law,
+            omega_s: T::of(self.omega_s),
+            sk: self.sk,
+            has_currents: self.has_currents,
+        }
     }
 
     /// Start-up fluxes ("no-load flux", MODEL.md §1b): rotor currents zero,
@@ -366,9 +383,9 @@ fn circuit_law(c: &Circuit) -> SteadyLaw<f64> {
 
 /// Breakdown slip of a measured table: the slip at its largest motoring torque.
 fn table_breakdown_slip(c: &Circuit, speed: &[f64], torque: &[f64]) -> f64 {
-    let (i, _) = torque
-        .iter()
-        .enumerate()
-        .fold((0, f64::NEG_INFINITY), |best, (i, &t)| if t > best.1 { (i, t) } else { best });
+    let (i, _) = torque.iter().enumerate().fold(
+        (0, f64::NEG_INFINITY),
+        |best, (i, &t)| if t > best.1 { (i, t) } else { best },
+    );
     c.slip(speed[i])
 }

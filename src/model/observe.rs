@@ -56,7 +56,12 @@ pub fn observe<T: Real>(p: &Params<T>, e: &Eval<T>, t: f64) -> Observation {
     };
     let currents = dq.map(|(d, q)| {
         let theta = p.motor.circuit.omega_e * t;
-        Currents { a: d * theta.cos() - q * theta.sin(), d, q, amp: d.hypot(q) }
+        Currents {
+            a: d * theta.cos() - q * theta.sin(),
+            d,
+            q,
+            amp: d.hypot(q),
+        }
     });
     Observation {
         t,

@@ -153,8 +153,9 @@ impl Params<f64> {
             zr_2pi: g.zr as f64 / two_pi,
             two_pi_zr: two_pi / g.zr as f64,
         };
-        let steady_motor_speed =
-            motor.steady_slip(design.load.m0 / ratios.km).map(|s| motor.circuit.omega_s * (1.0 - s));
+        let steady_motor_speed = motor
+            .steady_slip(design.load.m0 / ratios.km)
+            .map(|s| motor.circuit.omega_s * (1.0 - s));
         // ωd0 only matters for β ≠ 0, where validation demands a steady state; without one the
         // synchronous drum speed stands in.
         let omega_d0 = steady_motor_speed.unwrap_or(motor.circuit.omega_s) / ratios.km;

@@ -60,8 +60,7 @@ pub fn contact_ratio_internal(d: &PlanetaryDesign) -> f64 {
     let (rap, rbp) = (rp + m, rp * d.alpha.cos());
     let (rar, rbr) = (rr - m, rr * d.alpha.cos());
     let rc = m * (d.zs + d.zp) as f64 / 2.0;
-    ((rap * rap - rbp * rbp).sqrt() - (rar * rar - rbr * rbr).sqrt() + rc * d.alpha.sin())
-        / base_pitch(d)
+    ((rap * rap - rbp * rbp).sqrt() - (rar * rar - rbr * rbr).sqrt() + rc * d.alpha.sin()) / base_pitch(d)
 }
 
 /// Exact kinematic ratios of the rigid-body motion, `Θj = Kj·θc + qj` (MODEL.md §6).
@@ -78,7 +77,11 @@ pub struct Ratios {
 impl Ratios {
     pub fn new(d: &PlanetaryDesign, i_mp: f64) -> Self {
         let ks = 1.0 + d.zr as f64 / d.zs as f64;
-        Ratios { km: i_mp * ks, ks, kp: 1.0 - d.zr as f64 / d.zp as f64 }
+        Ratios {
+            km: i_mp * ks,
+            ks,
+            kp: 1.0 - d.zr as f64 / d.zp as f64,
+        }
     }
 }
 

@@ -75,7 +75,11 @@ pub struct State<T> {
 
 impl<T: Real> State<T> {
     pub fn zero() -> Self {
-        State { phi_int: 0, phi_frac: 0, y: [T::zero(); MAX_DIM] }
+        State {
+            phi_int: 0,
+            phi_frac: 0,
+            y: [T::zero(); MAX_DIM],
+        }
     }
 
     /// Adds `delta` mesh cycles (|delta| < ½) to `Φ` exactly, carrying whole cycles into the
@@ -92,6 +96,10 @@ impl<T: Real> State<T> {
 
     /// Rounds to another precision.
     pub fn cast<U: Real>(&self) -> State<U> {
-        State { phi_int: self.phi_int, phi_frac: self.phi_frac, y: self.y.map(|v| U::of(v.f64())) }
+        State {
+            phi_int: self.phi_int,
+            phi_frac: self.phi_frac,
+            y: self.y.map(|v| U::of(v.f64())),
+        }
     }
 }

@@ -41,7 +41,11 @@ impl ToothRecords {
     pub fn from_design(d: &Design) -> Self {
         let e = &d.errors;
         let g = &d.planetary;
-        let base = ToothRecord { f_pt: e.f_pt, f_fa: e.f_fa, phi: e.phi };
+        let base = ToothRecord {
+            f_pt: e.f_pt,
+            f_fa: e.f_fa,
+            phi: e.phi,
+        };
         let planet = PlanetToothRecord {
             f_pt: e.f_pt,
             f_fa_sun: e.f_fa,
@@ -58,7 +62,11 @@ impl ToothRecords {
             let t = o.tooth as usize;
             match o.gear {
                 Gear::Sun | Gear::Ring => {
-                    let rec = if o.gear == Gear::Sun { &mut r.sun[t] } else { &mut r.ring[t] };
+                    let rec = if o.gear == Gear::Sun {
+                        &mut r.sun[t]
+                    } else {
+                        &mut r.ring[t]
+                    };
                     rec.f_pt = o.f_pt.unwrap_or(rec.f_pt);
                     rec.f_fa = o.f_fa.unwrap_or(rec.f_fa);
                     rec.phi = o.phi.unwrap_or(rec.phi);
@@ -88,7 +96,11 @@ impl ToothRecords {
         let z = |r: &ToothRecord| r.f_pt == 0.0 && r.f_fa == 0.0;
         self.sun.iter().all(z)
             && self.ring.iter().all(z)
-            && self.planets.iter().flatten().all(|p| p.f_pt == 0.0 && p.f_fa_sun == 0.0 && p.f_fa_ring == 0.0)
+            && self
+                .planets
+                .iter()
+                .flatten()
+                .all(|p| p.f_pt == 0.0 && p.f_fa_sun == 0.0 && p.f_fa_ring == 0.0)
     }
 }
 
@@ -112,12 +124,20 @@ impl Teeth<f64> {
             planet_sun: r
                 .planets
                 .iter()
-                .map(|p| p.iter().map(|t| ToothError::new(t.f_pt, t.f_fa_sun, t.phi_sun)).collect())
+                .map(|p| {
+                    p.iter()
+                        .map(|t| ToothError::new(t.f_pt, t.f_fa_sun, t.phi_sun))
+                        .collect()
+                })
                 .collect(),
             planet_ring: r
                 .planets
                 .iter()
-                .map(|p| p.iter().map(|t| ToothError::new(-t.f_pt, t.f_fa_ring, t.phi_ring)).collect())
+                .map(|p| {
+                    p.iter()
+                        .map(|t| ToothError::new(-t.f_pt, t.f_fa_ring, t.phi_ring))
+                        .collect()
+                })
                 .collect(),
         }
     }

@@ -23,9 +23,7 @@ use ::parquet::basic::Compression;
 use ::parquet::errors::ParquetError;
 use ::parquet::file::metadata::KeyValue;
 use ::parquet::file::properties::WriterProperties;
-use arrow::array::{
-    Array, ArrayRef, AsArray, BooleanArray, Float64Array, Int64Array, ListArray, StringArray,
-};
+use arrow::array::{Array, ArrayRef, AsArray, BooleanArray, Float64Array, Int64Array, ListArray, StringArray};
 use arrow::buffer::OffsetBuffer;
 use arrow::datatypes::{DataType, Field, Float64Type, Int64Type, Schema, SchemaRef};
 use arrow::error::ArrowError;
@@ -253,11 +251,9 @@ fn list_item_field() -> Field {
 /// The `list<float64>` array of `rows` (column `name` of file `path`), its values flattened into
 /// one buffer.
 fn list_array(rows: Vec<Vec<f64>>, name: &str, path: &Path) -> Result<ListArray, OutputError> {
-    let offsets = OffsetBuffer::try_from_lengths(rows.iter().map(Vec::len)).map_err(|_| {
-        OutputError::ListTooLong {
-            column: name.to_owned(),
-            path: path.to_owned(),
-        }
+    let offsets = OffsetBuffer::try_from_lengths(rows.iter().map(Vec::len)).map_err(|_| OutputError::ListTooLong {
+        column: name.to_owned(),
+        path: path.to_owned(),
     })?;
     let values: Vec<f64> = rows.into_iter().flatten().collect();
     let item = Arc::new(list_item_field());
@@ -290,30 +286,22 @@ impl Table {
     /// The Arrow batch of this table; `path` is the file it is for, named in errors.
     fn into_record_batch(self, path: &Path) -> Result<RecordBatch, OutputError> {
         self.check_shape(path)?;
-        let fields: Vec<Field> = self
-            .columns
-            .iter()
-            .map(|(name, column)| column.field(name))
-            .collect();
+        let fields: Vec<Field> = self.columns.iter().map(|(name, column)| column.field(name)).collect();
         let arrays = self
             .columns
             .into_iter()
             .map(|(name, column)| column.into_array(&name, path))
             .collect::<Result<Vec<_>, _>>()?;
-        RecordBatch::try_new(Arc::new(Schema::new(fields)), arrays).map_err(|source| {
-            OutputError::Arrow {
-                path: path.to_owned(),
-                source,
-            }
+        RecordBatch::try_new(Arc::new(Schema::new(fields)), arrays).map_err(|source| OutputError::Arrow {
+            path: path.to_owned(),
+            source,
         })
     }
 
     /// Checks there is at least one column, names are unique and lengths are equal.
     fn check_shape(&self, path: &Path) -> Result<(), OutputError> {
         let Some((first_column, first)) = self.columns.first() else {
-            return Err(OutputError::EmptyTable {
-                path: path.to_owned(),
-            });
+            return Err(OutputError::EmptyTable { path: path.to_owned() });
         };
         let mut names = HashSet::new();
         for (name, column) in &self.columns {
@@ -361,11 +349,7 @@ impl TableWriter {
     /// Fails if `final_path` exists and `force` is false. With `force`, an existing file is only
     /// replaced by [`finish`](TableWriter::finish). Creates (or truncates) the temporary file
     /// `DIR/.NAME.tmp` now, so that an unwritable directory fails before any work is done.
-    pub fn create(
-        final_path: &Path,
-        metadata: &[(String, String)],
-        force: bool,
-    ) -> Result<Self, OutputError> {
+    pub fn create(final_path: &Path, metadata: &[(String, String)], force: bool) -> Result<Self, OutputError> {
         refuse_existing(final_path, force)?;
         let temp_path = temp_path_for(final_path)?;
         let properties = writer_properties(final_path, metadata)?;
@@ -408,12 +392,9 @@ impl TableWriter {
     /// temporary file, if nothing was written or if the final path appeared meanwhile without
     /// `force`.
     pub fn finish(mut self) -> Result<(), OutputError> {
-        let (writer, _) = self
-            .writer
-            .take()
-            .ok_or_else(|| OutputError::NothingWritten {
-                path: self.final_path.clone(),
-            })?;
+        let (writer, _) = self.writer.take().ok_or_else(|| OutputError::NothingWritten {
+            path: self.final_path.clone(),
+        })?;
         let file = writer
             .into_inner()
             .map_err(|source| parquet_error(&self.final_path, source))?;
@@ -446,8 +427,7 @@ fn open_writer(
         path: temp_path.to_owned(),
         source,
     })?;
-    ArrowWriter::try_new(file, schema, Some(properties.clone()))
-        .map_err(|source| parquet_error(final_path, source))
+    ArrowWriter::try_new(file, schema, Some(properties.clone())).map_err(|source| parquet_error(final_path, source))
 }
 
 /// `source`, attributed to the file `path`.
@@ -485,9 +465,7 @@ pub fn write_table(
 /// Fails if `path` exists and `force` is false.
 fn refuse_existing(path: &Path, force: bool) -> Result<(), OutputError> {
     if !force && path.exists() {
-        return Err(OutputError::AlreadyExists {
-            path: path.to_owned(),
-        });
+        return Err(OutputError::AlreadyExists { path: path.to_owned() });
     }
     Ok(())
 }
@@ -495,11 +473,9 @@ fn refuse_existing(path: &Path, force: bool) -> Result<(), OutputError> {
 /// `DIR/.NAME.tmp` for `DIR/NAME`: a dot-file in the same directory, so the final rename stays on
 /// one file system and is atomic.
 fn temp_path_for(final_path: &Path) -> Result<PathBuf, OutputError> {
-    let name = final_path
-        .file_name()
-        .ok_or_else(|| OutputError::NotAFilePath {
-            path: final_path.to_owned(),
-        })?;
+    let name = final_path.file_name().ok_or_else(|| OutputError::NotAFilePath {
+        path: final_path.to_owned(),
+    })?;
     let mut temp_name = std::ffi::OsString::from(".");
     temp_name.push(name);
     temp_name.push(".tmp");
@@ -508,14 +484,8 @@ fn temp_path_for(final_path: &Path) -> Result<PathBuf, OutputError> {
 
 /// Snappy compression, `metadata` as the footer's key-value metadata, and no row-group size
 /// limit, so that each write is exactly one row group.
-fn writer_properties(
-    path: &Path,
-    metadata: &[(String, String)],
-) -> Result<WriterProperties, OutputError> {
-    if let Some((key, _)) = metadata
-        .iter()
-        .find(|(key, _)| key == ARROW_SCHEMA_META_KEY)
-    {
+fn writer_properties(path: &Path, metadata: &[(String, String)]) -> Result<WriterProperties, OutputError> {
+    if let Some((key, _)) = metadata.iter().find(|(key, _)| key == ARROW_SCHEMA_META_KEY) {
         return Err(OutputError::ReservedMetadataKey {
             key: key.clone(),
             path: path.to_owned(),
@@ -585,11 +555,7 @@ impl ReadTable {
 
     /// The column names, in file order.
     pub fn column_names(&self) -> Vec<&str> {
-        self.schema
-            .fields()
-            .iter()
-            .map(|field| field.name().as_str())
-            .collect()
+        self.schema.fields().iter().map(|field| field.name().as_str()).collect()
     }
 
     /// The Arrow type of column `name`.
@@ -692,12 +658,10 @@ impl ReadTable {
 
     /// The position of column `name` in the schema.
     fn column_index(&self, name: &str) -> Result<usize, OutputError> {
-        self.schema
-            .index_of(name)
-            .map_err(|_| OutputError::MissingColumn {
-                column: name.to_owned(),
-                path: self.path.clone(),
-            })
+        self.schema.index_of(name).map_err(|_| OutputError::MissingColumn {
+            column: name.to_owned(),
+            path: self.path.clone(),
+        })
     }
 
     /// Column `name`'s arrays, one per batch, after checking its type with `accepts`.
@@ -717,11 +681,7 @@ impl ReadTable {
                 path: self.path.clone(),
             });
         }
-        Ok(self
-            .batches
-            .iter()
-            .map(|batch| batch.column(index).clone())
-            .collect())
+        Ok(self.batches.iter().map(|batch| batch.column(index).clone()).collect())
     }
 
     /// Fails if any of `arrays` (column `name`, or its list items) holds a null.
@@ -759,8 +719,7 @@ fn read(path: &Path, only: Option<&str>) -> Result<ReadTable, OutputError> {
         path: path.to_owned(),
         source,
     })?;
-    let builder =
-        ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| parquet_error(path, e))?;
+    let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| parquet_error(path, e))?;
     let metadata = key_value_metadata(builder.metadata().file_metadata().key_value_metadata());
     let num_row_groups = builder.metadata().num_row_groups();
     let (builder, schema) = match only {

@@ -34,13 +34,23 @@ impl TimeSeries {
         names.extend((1..=planets).map(|n| format!("mesh_force_sp_{n}_n")));
         names.extend((1..=planets).map(|n| format!("mesh_force_pr_{n}_n")));
         if has_currents {
-            for c in ["stator_current_a_a", "stator_current_d_a", "stator_current_q_a", "stator_current_amp_a"] {
+            for c in [
+                "stator_current_a_a",
+                "stator_current_d_a",
+                "stator_current_q_a",
+                "stator_current_amp_a",
+            ] {
                 names.push(c.to_string());
             }
         }
         names.push("slip".to_string());
         let data = vec![Vec::new(); names.len()];
-        TimeSeries { planets, has_currents, names, data }
+        TimeSeries {
+            planets,
+            has_currents,
+            names,
+            data,
+        }
     }
 
     /// Appends one row.
@@ -77,11 +87,17 @@ impl TimeSeries {
 
     /// The column called `name`, if any.
     pub fn column(&self, name: &str) -> Option<&[f64]> {
-        self.names.iter().position(|n| n == name).map(|i| self.data[i].as_slice())
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| self.data[i].as_slice())
     }
 
     /// Column names and data in file order.
     pub fn columns(&self) -> impl Iterator<Item = (&str, &[f64])> {
-        self.names.iter().map(|s| s.as_str()).zip(self.data.iter().map(|v| v.as_slice()))
+        self.names
+            .iter()
+            .map(|s| s.as_str())
+            .zip(self.data.iter().map(|v| v.as_slice()))
     }
 }

@@ -49,8 +49,7 @@ fn steady_state(out: &mut Issues, p: &Params<f64>, run: &RunSection) {
         );
     }
     if p.design.load.beta != 0.0 {
-        let rule =
-            format!("a speed-dependent load needs the loaded steady state's drum speed ωd0, {why}");
+        let rule = format!("a speed-dependent load needs the loaded steady state's drum speed ωd0, {why}");
         out.push("load.beta", p.design.load.beta, rule);
     }
 }

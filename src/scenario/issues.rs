@@ -32,12 +32,7 @@ impl Issues {
     }
 
     /// Records that `field` (with `value`) breaks `rule`.
-    pub(super) fn push(
-        &mut self,
-        field: impl Into<String>,
-        value: impl fmt::Display,
-        rule: impl Into<String>,
-    ) {
+    pub(super) fn push(&mut self, field: impl Into<String>, value: impl fmt::Display, rule: impl Into<String>) {
         self.0.push(Issue {
             field: field.into(),
             value: value.to_string(),

@@ -19,9 +19,7 @@ mod values;
 pub use issues::{Issue, Issues};
 pub use relations::GRID_TOLERANCE_STEPS;
 
-use crate::model::design::{
-    Design, DrumDesign, ErrorsDesign, LoadDesign, MotorDesign, PlanetaryDesign, ShaftsDesign,
-};
+use crate::model::design::{Design, DrumDesign, ErrorsDesign, LoadDesign, MotorDesign, PlanetaryDesign, ShaftsDesign};
 use crate::model::initial::Start;
 use crate::model::params::Params;
 use crate::model::teeth::ToothRecords;
@@ -68,17 +66,11 @@ pub struct Scenario {
 pub enum ScenarioError {
     /// The file could not be read.
     #[error("cannot read scenario file {}: {source}", path.display())]
-    Read {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    Read { path: PathBuf, source: std::io::Error },
     /// The text is not TOML, or does not match the scenario's sections and fields; toml's
     /// message gives the line and column and names an unknown or missing field.
     #[error("scenario {origin}: {source}")]
-    Parse {
-        origin: String,
-        source: toml::de::Error,
-    },
+    Parse { origin: String, source: toml::de::Error },
     /// The scenario parsed but breaks validation rules.
     #[error("scenario {origin} is invalid:\n{issues}")]
     Invalid { origin: String, issues: Issues },
@@ -146,11 +138,7 @@ impl Scenario {
 
     /// The derived parameters in f64, with the scenario's tooth records and step.
     pub fn params(&self) -> Params<f64> {
-        Params::new(
-            &self.design,
-            &ToothRecords::from_design(&self.design),
-            self.run.dt,
-        )
+        Params::new(&self.design, &ToothRecords::from_design(&self.design), self.run.dt)
     }
 
     /// Number of steps, `round(t_end/dt)` (validated to be a whole number ≥ 1).

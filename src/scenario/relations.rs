@@ -4,9 +4,7 @@
 
 use super::issues::{toml_repr, Issues};
 use super::RunSection;
-use crate::model::design::{
-    Design, Gear, LoadDesign, MotorDesign, MotorModel, PlanetaryDesign, ToothError,
-};
+use crate::model::design::{Design, Gear, LoadDesign, MotorDesign, MotorModel, PlanetaryDesign, ToothError};
 use crate::model::mesh::MAX_PAIRS;
 use crate::model::planetary::{Geometry, MAX_PLANETS};
 use std::f64::consts::PI;
@@ -44,19 +42,11 @@ fn motor_table(out: &mut Issues, m: &MotorDesign) {
         return;
     };
     if t.speed.len() < 2 {
-        out.push(
-            "motor.table.speed",
-            format!("{:?}", t.speed),
-            "needs at least 2 points",
-        );
+        out.push("motor.table.speed", format!("{:?}", t.speed), "needs at least 2 points");
     }
     if t.torque.len() != t.speed.len() {
         let rule = format!("must have one torque per speed ({} speeds)", t.speed.len());
-        out.push(
-            "motor.table.torque",
-            format!("(length {})", t.torque.len()),
-            rule,
-        );
+        out.push("motor.table.torque", format!("(length {})", t.torque.len()), rule);
     }
     for (i, &v) in t.speed.iter().enumerate() {
         let previous = i.checked_sub(1).map(|k| t.speed[k]);
@@ -65,10 +55,7 @@ fn motor_table(out: &mut Issues, m: &MotorDesign) {
             Some(prev) if v <= prev => out.push(
                 format!("motor.table.speed[{i}]"),
                 v,
-                format!(
-                    "must be above speed[{}] = {prev} (strictly increasing)",
-                    i - 1
-                ),
+                format!("must be above speed[{}] = {prev} (strictly increasing)", i - 1),
             ),
             _ => {}
         }
@@ -82,11 +69,7 @@ fn motor_table(out: &mut Issues, m: &MotorDesign) {
 fn gear_teeth(out: &mut Issues, g: &PlanetaryDesign) {
     let needed = u64::from(g.zs) + 2 * u64::from(g.zp);
     if u64::from(g.zr) != needed {
-        out.push(
-            "planetary.zr",
-            g.zr,
-            format!("must equal zs + 2·zp = {needed}"),
-        );
+        out.push("planetary.zr", g.zr, format!("must equal zs + 2·zp = {needed}"));
     }
 }
 
@@ -163,10 +146,7 @@ fn tooth_override(out: &mut Issues, at: &str, t: &ToothError, g: &PlanetaryDesig
     }
     match (t.gear, t.planet) {
         (Gear::Planet, None) => {
-            let rule = format!(
-                "a planet tooth needs planet = 1..={} (the planet number)",
-                g.n
-            );
+            let rule = format!("a planet tooth needs planet = 1..={} (the planet number)", g.n);
             out.push(format!("{at}.gear"), &gear, rule);
         }
         (Gear::Planet, Some(n)) if n == 0 || n > g.n => {

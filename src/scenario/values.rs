@@ -3,8 +3,7 @@
 use super::issues::Issues;
 use super::RunSection;
 use crate::model::design::{
-    Design, ErrorsDesign, LoadDesign, MotorDesign, PlanetaryDesign, PulseDesign, ShaftsDesign,
-    ToothError,
+    Design, ErrorsDesign, LoadDesign, MotorDesign, PlanetaryDesign, PulseDesign, ShaftsDesign, ToothError,
 };
 use std::f64::consts::FRAC_PI_2;
 

@@ -20,7 +20,11 @@ impl Window {
     /// The window `[n_from, n_to]` with the 0.1 s reference before it, for step `dt` (s).
     pub fn new(n_from: i64, n_to: i64, dt: f64) -> Self {
         let pre_steps = (0.1 / dt).round() as i64;
-        Window { n_pre: (n_from - pre_steps).max(0), n_from, n_to }
+        Window {
+            n_pre: (n_from - pre_steps).max(0),
+            n_from,
+            n_to,
+        }
     }
 }
 
@@ -118,7 +122,12 @@ impl SeparationTracker {
                 }
             }
         }
-        self.last = Some(MeshState { force: (), cycle: now.cycle, in_zone: now.in_zone, contact: now.contact });
+        self.last = Some(MeshState {
+            force: (),
+            cycle: now.cycle,
+            in_zone: now.in_zone,
+            contact: now.contact,
+        });
         events
     }
 }

@@ -23,7 +23,14 @@ pub fn baseline_design() -> Design {
             sk: None,
             table: None,
         },
-        shafts: ShaftsDesign { j_mpe: 8.0, i_mp: 8.8, k_mpe: 1.0e6, c_mpe: 1.9e3, k_pd: 8.0e6, c_pd: 2.8e4 },
+        shafts: ShaftsDesign {
+            j_mpe: 8.0,
+            i_mp: 8.8,
+            k_mpe: 1.0e6,
+            c_mpe: 1.9e3,
+            k_pd: 8.0e6,
+            c_pd: 2.8e4,
+        },
         drum: DrumDesign { j: 1200.0 },
         planetary: PlanetaryDesign {
             zs: 16,
@@ -51,13 +58,23 @@ pub fn baseline_design() -> Design {
             k_ring: 1.0e9,
             c_ring: 7.07e3,
         },
-        errors: ErrorsDesign { f_fa: 1e-6, f_pt: 0.0, phi: 0.0, tooth: vec![] },
+        errors: ErrorsDesign {
+            f_fa: 1e-6,
+            f_pt: 0.0,
+            phi: 0.0,
+            tooth: vec![],
+        },
         load: LoadDesign {
             m0: 70_000.0,
             beta: 0.0,
             a_pick: 0.0,
             n_pick: 0,
-            pulse: vec![PulseDesign { t: 1.0, w: 0.1, a: 1.0, tau: 0.0 }],
+            pulse: vec![PulseDesign {
+                t: 1.0,
+                w: 0.1,
+                a: 1.0,
+                tau: 0.0,
+            }],
         },
     }
 }

@@ -14,7 +14,13 @@ pub enum RunError {
         "motor speed {speed:.4} rad/s at t = {t:.6} s (step {step}) is outside the measured \
          torque table [{lo}, {hi}] rad/s"
     )]
-    OutsideTable { t: f64, step: i64, speed: f64, lo: f64, hi: f64 },
+    OutsideTable {
+        t: f64,
+        step: i64,
+        speed: f64,
+        lo: f64,
+        hi: f64,
+    },
     #[error("the state is not finite at t = {t:.6} s (step {step}): the integration diverged")]
     NonFinite { t: f64, step: i64 },
 }
@@ -32,25 +38,48 @@ impl<'a, T: Real> Integrator<'a, T> {
     /// Starts at state `initial` at step 0 (t = 0).
     pub fn new(params: &'a Params<T>, initial: State<T>) -> Self {
         let eval = evaluate_state(params, &initial, StageTime::at_step(0));
-        Integrator { params, state: initial, eval, n: 0 }
+        Integrator {
+            params,
+            state: initial,
+            eval,
+            n: 0,
+        }
     }
 
     /// Advances one step.
     pub fn step(&mut self) -> Result<(), RunError> {
         let next = rk4_step(self.params, &self.state, self.n, &self.eval).map_err(|e| {
             let (lo, hi) = self.table_range();
-            RunError::OutsideTable { t: self.time(), step: self.n, speed: e.speed, lo, hi }
+            RunError::OutsideTable {
+                t: self.time(),
+                step: self.n,
+                speed: e.speed,
+                lo,
+                hi,
+            }
         })?;
         self.n += 1;
         self.state = next;
         self.eval = evaluate_state(self.params, &self.state, StageTime::at_step(self.n));
-        let dim = Layout { planets: self.params.planets }.dim();
+        let dim = Layout {
+            planets: self.params.planets,
+        }
+        .dim();
         if !self.state.y[..dim].iter().all(|v| v.is_finite()) {
-            return Err(RunError::NonFinite { t: self.time(), step: self.n });
+            return Err(RunError::NonFinite {
+                t: self.time(),
+                step: self.n,
+            });
         }
         if let Some(e) = self.eval.outside_table {
             let (lo, hi) = self.table_range();
-            return Err(RunError::OutsideTable { t: self.time(), step: self.n, speed: e.speed, lo, hi });
+            return Err(RunError::OutsideTable {
+                t: self.time(),
+                step: self.n,
+                speed: e.speed,
+                lo,
+                hi,
+            });
         }
         Ok(())
     }

@@ -25,19 +25,19 @@ fn axpy<T: Real>(y: &[T; MAX_DIM], h: T, k: &[T; MAX_DIM], dim: usize) -> [T; MA
 /// Advances `s` from step `n` to `n + 1`; `k1` is the evaluation at `(s, n)`. Returns the
 /// renormalised end state, or the first table excursion met by a stage.
 #[inline]
-pub fn rk4_step<T: Real>(
-    p: &Params<T>,
-    s: &State<T>,
-    n: i64,
-    k1: &Eval<T>,
-) -> Result<State<T>, OutsideTable> {
+pub fn rk4_step<T: Real>(p: &Params<T>, s: &State<T>, n: i64, k1: &Eval<T>) -> Result<State<T>, OutsideTable> {
     let dim = Layout { planets: p.planets }.dim();
     let dt = T::of(p.dt);
     let half = T::of(0.5) * dt;
     let k2 = evaluate(p, s.phi_int, &axpy(&s.y, half, &k1.deriv, dim), StageTime::mid_step(n));
     let k3 = evaluate(p, s.phi_int, &axpy(&s.y, half, &k2.deriv, dim), StageTime::mid_step(n));
     let k4 = evaluate(p, s.phi_int, &axpy(&s.y, dt, &k3.deriv, dim), StageTime::at_step(n + 1));
-    if let Some(e) = k1.outside_table.or(k2.outside_table).or(k3.outside_table).or(k4.outside_table) {
+    if let Some(e) = k1
+        .outside_table
+        .or(k2.outside_table)
+        .or(k3.outside_table)
+        .or(k4.outside_table)
+    {
         return Err(e);
     }
     let sixth = dt / T::of(6.0);
