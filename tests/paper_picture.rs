@@ -20,7 +20,8 @@ impl Run {
             params: &p,
             initial: initial_state(&p, s.run().start).unwrap(),
             steps,
-            record_every: 1,
+            record_every: Some(1),
+            max_compression: 1e-3,
             window: default_window(&p, steps),
         };
         Run {

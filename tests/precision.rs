@@ -38,7 +38,8 @@ fn deviation_form<T: drumdrive::model::real::Real>(p: &Params<f64>, steps: u64) 
         params: p,
         initial: synchronous(p),
         steps,
-        record_every: steps,
+        record_every: Some(steps),
+        max_compression: 1e-3,
         window: default_window(p, steps),
     };
     let s = run_case::<T>(&case, &mut |_| {}).unwrap().stats;

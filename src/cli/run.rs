@@ -4,7 +4,7 @@ use super::progress::steps_bar;
 use crate::model::initial::initial_state;
 use crate::output::parquet::{write_table, Column, Table};
 use crate::output::timeseries::TimeSeries;
-use crate::run::{default_window, run_case, Case};
+use crate::run::{default_window, run_case, Case, Fate, DEFAULT_MAX_COMPRESSION};
 use crate::scenario::Scenario;
 use crate::stats::instance::{Extreme, InstanceStats};
 use anyhow::Context;
@@ -18,8 +18,9 @@ pub fn run(path: &Path, out: &Path, force: bool) -> anyhow::Result<()> {
         params: &params,
         initial: initial_state(&params, scenario.run().start)?,
         steps,
-        record_every: scenario.run().record_every,
+        record_every: Some(scenario.run().record_every),
         window: default_window(&params, steps),
+        max_compression: DEFAULT_MAX_COMPRESSION,
     };
     let target = out.join("timeseries.parquet");
     if target.exists() && !force {
@@ -28,6 +29,12 @@ pub fn run(path: &Path, out: &Path, force: bool) -> anyhow::Result<()> {
     let bar = steps_bar(steps);
     let output = run_case::<f64>(&case, &mut |k| bar.set_position(k))?;
     bar.finish_and_clear();
+    if let Fate::Diverged { step } = output.fate {
+        anyhow::bail!(
+            "the integration diverged at t = {:.6} s (step {step}); nothing written",
+            step as f64 * params.dt
+        );
+    }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     write_table(&target, table(&output.series), &metadata(&scenario), force)?;
     print_summary(&output.stats, params.dt);

@@ -179,6 +179,8 @@ impl<T: Real> MeshLaw<T> {
 pub struct MeshState<T> {
     /// Mesh force `F = Σ Fj` along the line of action, N.
     pub force: T,
+    /// Rigid line-of-action compression `δ`, m (the divergence check bounds it).
+    pub compression: T,
     /// Integer mesh cycle `floor(u)`: the cycle in which pair 0 entered the zone.
     pub cycle: i64,
     /// Bit j set: pair j is inside the zone (`ξj < 1`).
@@ -219,6 +221,7 @@ pub fn evaluate<T: Real>(
     let zero = T::zero();
     let mut out = MeshState {
         force: zero,
+        compression: delta,
         cycle,
         in_zone: 0,
         contact: 0,

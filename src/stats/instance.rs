@@ -124,6 +124,7 @@ impl SeparationTracker {
         }
         self.last = Some(MeshState {
             force: (),
+            compression: (),
             cycle: now.cycle,
             in_zone: now.in_zone,
             contact: now.contact,

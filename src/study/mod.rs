@@ -1,0 +1,4 @@
+//! Monte Carlo studies: per-instance inputs, integration, rows, summaries.
+
+pub mod inputs;
+pub mod outcome;
