@@ -709,7 +709,13 @@ pub fn read_table(path: &Path) -> Result<ReadTable, OutputError> {
 /// Reads only the `float64` column `name` of the Parquet file at `path` (a projection: the
 /// other columns are not decoded), with nulls as `None`.
 pub fn read_column_f64_opt(path: &Path, name: &str) -> Result<Vec<Option<f64>>, OutputError> {
-    read(path, Some(name))?.opt_f64_column(name)
+    read_column(path, name)?.opt_f64_column(name)
+}
+
+/// Reads only column `name` (any type) of the Parquet file at `path`, with the file's
+/// metadata: summaries of large studies read their columns one at a time.
+pub fn read_column(path: &Path, name: &str) -> Result<ReadTable, OutputError> {
+    read(path, Some(name))
 }
 
 /// Reads the file at `path`: all columns, or only column `only` when given.

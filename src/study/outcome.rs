@@ -30,6 +30,8 @@ pub struct InstanceResult {
     pub stats: Option<InstanceStats>,
     /// The instance's own static mesh force `M0/((1 + zr/zs)·N·rbs)`, N (dynamic factors).
     pub static_force: f64,
+    /// Time step, s (event steps → seconds).
+    pub dt: f64,
 }
 
 /// How every instance of a study is integrated.
@@ -72,6 +74,7 @@ pub fn integrate_instance<T: Real>(
             fate: InstanceFate::NoSteadyState,
             stats: None,
             static_force,
+            dt: how.dt,
         };
         return Ok((result, None));
     }
@@ -96,6 +99,7 @@ pub fn integrate_instance<T: Real>(
             fate,
             stats,
             static_force,
+            dt: how.dt,
         },
         Some(out),
     ))

@@ -1,0 +1,102 @@
+//! Runs a study's instances in chunks: the instances of a chunk in parallel (rayon), the
+//! chunks in order, each chunk handed on as one table (one Parquet row group).
+//!
+//! Determinism contract: every instance is integrated alone from inputs that depend on
+//! (seed, instance) — and, with `lhs`, the instance count — so a row is bitwise identical for
+//! any thread count, chunk size or shard split. Rows leave in increasing instance order
+//! because a chunk is complete before it is written; memory is bounded by one chunk.
+
+use super::outcome::{run_instance, InstanceError, Integration};
+use super::plan::{PlanError, StudyPlan};
+use super::rows::{table, Row};
+use crate::output::parquet::Table;
+use rayon::prelude::*;
+
+/// The instances `i` with `i mod n = k` (0 ≤ k < n).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    pub k: u64,
+    pub n: u64,
+}
+
+impl Shard {
+    /// The whole study.
+    pub const ALL: Shard = Shard { k: 0, n: 1 };
+
+    /// Parses `"K/N"`.
+    pub fn parse(text: &str) -> Result<Shard, String> {
+        let bad = || format!("--shard {text}: expected K/N with integers 0 ≤ K < N");
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let (k, n): (u64, u64) = (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        if n == 0 || k >= n {
+            return Err(bad());
+        }
+        Ok(Shard { k, n })
+    }
+
+    /// This shard's instances of a study of `total`.
+    pub fn instances(&self, total: u64) -> impl Iterator<Item = u64> {
+        (self.k..total).step_by(self.n as usize)
+    }
+
+    /// `part-K-of-N.parquet`.
+    pub fn file_name(&self) -> String {
+        format!("part-{}-of-{}.parquet", self.k, self.n)
+    }
+}
+
+/// Why a study stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+    #[error(transparent)]
+    Instance(#[from] InstanceError),
+    #[error(transparent)]
+    Output(#[from] crate::output::parquet::OutputError),
+    #[error("cannot start {threads} worker threads: {message}")]
+    Threads { threads: usize, message: String },
+}
+
+/// How the work is split.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Execution {
+    /// Worker threads (1 = sequential).
+    pub threads: usize,
+    /// Instances per chunk (per row group).
+    pub chunk: usize,
+    pub shard: Shard,
+}
+
+/// Integrates this shard's instances of `plan` on the CPU reference in f64, calling `sink`
+/// with each chunk's table in instance order and `progress` with the instances done.
+pub fn run_study(
+    plan: &StudyPlan,
+    how: &Integration,
+    exec: &Execution,
+    sink: &mut dyn FnMut(Table) -> Result<(), StudyError>,
+    progress: &mut dyn FnMut(u64),
+) -> Result<(), StudyError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(exec.threads)
+        .build()
+        .map_err(|e| StudyError::Threads { threads: exec.threads, message: e.to_string() })?;
+    let indices: Vec<u64> = exec.shard.instances(plan.instances()).collect();
+    let mut done = 0;
+    for chunk in indices.chunks(exec.chunk.max(1)) {
+        let rows: Vec<Row> = pool.install(|| {
+            chunk
+                .par_iter()
+                .map(|&i| {
+                    let inputs = plan.inputs(i)?;
+                    let result = run_instance::<f64>(&inputs, how)?;
+                    Ok(Row { inputs, result })
+                })
+                .collect::<Result<Vec<Row>, StudyError>>()
+        })?;
+        sink(table(&rows, plan.scalar_columns()))?;
+        done += chunk.len() as u64;
+        progress(done);
+    }
+    Ok(())
+}
