@@ -1,7 +1,10 @@
 //! drumdrive: reliability studies of the drum drive of a long-wall coal shearer.
 //!
 //! The physics is specified in `MODEL.md` (shared with the project); [`model`] implements it,
-//! [`backends`] integrate it.
+//! [`backends`] integrate it. [`sampling`] draws the uncertain parameters and event counts,
+//! [`stats`] summarises the results.
 
 pub mod backends;
 pub mod model;
+pub mod sampling;
+pub mod stats;

@@ -1,0 +1,17 @@
+//! Statistics of simulation results: pure functions, deterministic (fixed summation order).
+//!
+//! - [`quantile`]: Hyndman–Fan type-7 sample quantiles (numpy's default);
+//! - [`summary`]: [`Summary`] of a sample, with the Student-t interval for the mean;
+//! - [`student_t`]: Student's t quantiles;
+//! - [`binomial`]: binomial tails, Clopper–Pearson intervals, order-statistic intervals for
+//!   quantiles;
+//! - [`beta`]: the regularised incomplete beta function and its inverse, on which the last two
+//!   rest.
+
+pub mod beta;
+pub mod binomial;
+pub mod quantile;
+pub mod student_t;
+pub mod summary;
+
+pub use summary::Summary;
