@@ -250,3 +250,54 @@ impl InstanceStats {
         Some(self.recovery_step? - self.min_motor_speed?.step)
     }
 }
+
+/// The statistics of one completed instance as plain values: what a study row holds. The CPU
+/// accumulator ([`InstanceStats::finish`]) and the GPU readback both produce it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StatRecord {
+    /// Means over the steady reference; `None` when the window starts at step 0.
+    pub steady: Option<Steady>,
+    pub peak_sp: Option<Extreme>,
+    pub peak_pr: Option<Extreme>,
+    pub min_motor_speed: Option<Extreme>,
+    pub min_drum_speed: Option<Extreme>,
+    pub peak_motor_torque: Option<Extreme>,
+    pub peak_sun_torque: Option<Extreme>,
+    pub peak_current_amp: Option<Extreme>,
+    pub peak_isd: Option<Extreme>,
+    /// Steady motor (drum) speed minus the window's minimum, rad/s.
+    pub motor_speed_drop: Option<f64>,
+    pub drum_speed_drop: Option<f64>,
+    /// Steps from the first step at the motor-speed minimum to recovery within 10 % of the drop.
+    pub motor_recovery_steps: Option<i64>,
+    /// The motor speed dropped but did not recover by the window's end.
+    pub recovery_censored: bool,
+    pub separations_sp: u64,
+    pub separations_pr: u64,
+    /// First step in the window whose slip exceeds the breakdown slip.
+    pub stall_step: Option<i64>,
+}
+
+impl InstanceStats {
+    /// The values of the statistics.
+    pub fn finish(&self) -> StatRecord {
+        StatRecord {
+            steady: self.steady(),
+            peak_sp: self.peak_sp,
+            peak_pr: self.peak_pr,
+            min_motor_speed: self.min_motor_speed,
+            min_drum_speed: self.min_drum_speed,
+            peak_motor_torque: self.peak_motor_torque,
+            peak_sun_torque: self.peak_sun_torque,
+            peak_current_amp: self.peak_current_amp,
+            peak_isd: self.peak_isd,
+            motor_speed_drop: self.motor_speed_drop(),
+            drum_speed_drop: self.drum_speed_drop(),
+            motor_recovery_steps: self.motor_recovery_steps(),
+            recovery_censored: self.motor_speed_drop().is_some() && self.motor_recovery_steps().is_none(),
+            separations_sp: self.separations_sp,
+            separations_pr: self.separations_pr,
+            stall_step: self.stall_step,
+        }
+    }
+}

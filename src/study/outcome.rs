@@ -7,7 +7,7 @@ use crate::model::initial::{initial_state, Start};
 use crate::model::params::Params;
 use crate::model::real::Real;
 use crate::run::{run_case, Case, Fate, RunOutput};
-use crate::stats::instance::{InstanceStats, Window};
+use crate::stats::instance::{StatRecord, Window};
 
 /// How an instance ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -27,7 +27,7 @@ pub enum InstanceFate {
 pub struct InstanceResult {
     pub fate: InstanceFate,
     /// Present when completed.
-    pub stats: Option<InstanceStats>,
+    pub stats: Option<StatRecord>,
     /// The instance's own static mesh force `M0/((1 + zr/zs)·N·rbs)`, N (dynamic factors).
     pub static_force: f64,
     /// Time step, s (event steps → seconds).
@@ -91,7 +91,7 @@ pub fn integrate_instance<T: Real>(
         source,
     })?;
     let (fate, stats) = match out.fate {
-        Fate::Completed => (InstanceFate::Completed, Some(out.stats.clone())),
+        Fate::Completed => (InstanceFate::Completed, Some(out.stats.finish())),
         Fate::Diverged { step } => (InstanceFate::Diverged { step }, None),
     };
     Ok((

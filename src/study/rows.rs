@@ -3,7 +3,7 @@
 use super::inputs::InstanceInputs;
 use super::outcome::{InstanceFate, InstanceResult};
 use crate::output::parquet::{Column, Table};
-use crate::stats::instance::{Extreme, InstanceStats};
+use crate::stats::instance::{Extreme, StatRecord};
 
 /// Statistic columns that are numbers (the summary describes each); in file order.
 pub const NUMERIC_STATISTICS: [&str; 21] = [
@@ -97,11 +97,11 @@ fn push_inclusions(t: &mut Table, rows: &[Row]) {
 }
 
 /// A statistic of completed instances, null otherwise.
-fn stat(rows: &[Row], f: impl Fn(&InstanceStats, &InstanceResult) -> Option<f64>) -> Column {
+fn stat(rows: &[Row], f: impl Fn(&StatRecord, &InstanceResult) -> Option<f64>) -> Column {
     Column::OptF64(rows.iter().map(|r| r.result.stats.as_ref().and_then(|s| f(s, &r.result))).collect())
 }
 
-fn stat_i64(rows: &[Row], f: impl Fn(&InstanceStats) -> Option<i64>) -> Column {
+fn stat_i64(rows: &[Row], f: impl Fn(&StatRecord) -> Option<i64>) -> Column {
     Column::OptI64(rows.iter().map(|r| r.result.stats.as_ref().and_then(&f)).collect())
 }
 
@@ -121,12 +121,12 @@ fn push_statistics(t: &mut Table, rows: &[Row]) {
     t.push("dyn_factor_pr", stat(rows, |s, r| value(s.peak_pr).map(|v| v / r.static_force)));
     t.push("min_motor_speed_rad_s", stat(rows, |s, _| value(s.min_motor_speed)));
     t.push("min_drum_speed_rad_s", stat(rows, |s, _| value(s.min_drum_speed)));
-    t.push("motor_speed_drop_rad_s", stat(rows, |s, _| s.motor_speed_drop()));
-    t.push("drum_speed_drop_rad_s", stat(rows, |s, _| s.drum_speed_drop()));
-    t.push("motor_recovery_time_s", stat(rows, |s, r| s.motor_recovery_steps().map(|k| k as f64 * dt(r))));
+    t.push("motor_speed_drop_rad_s", stat(rows, |s, _| s.motor_speed_drop));
+    t.push("drum_speed_drop_rad_s", stat(rows, |s, _| s.drum_speed_drop));
+    t.push("motor_recovery_time_s", stat(rows, |s, r| s.motor_recovery_steps.map(|k| k as f64 * dt(r))));
     t.push(
         "motor_recovery_censored",
-        Column::Bool(rows.iter().map(|r| r.result.stats.as_ref().is_some_and(recovery_censored)).collect()),
+        Column::Bool(rows.iter().map(|r| r.result.stats.as_ref().is_some_and(|s| s.recovery_censored)).collect()),
     );
     t.push("peak_motor_torque_nm", stat(rows, |s, _| value(s.peak_motor_torque)));
     t.push("peak_sun_torque_nm", stat(rows, |s, _| value(s.peak_sun_torque)));
@@ -154,7 +154,3 @@ fn push_statistics(t: &mut Table, rows: &[Row]) {
     );
 }
 
-/// The motor speed dropped but did not recover within the window.
-fn recovery_censored(s: &InstanceStats) -> bool {
-    s.motor_speed_drop().is_some() && s.motor_recovery_steps().is_none()
-}
