@@ -271,3 +271,114 @@ pub struct Design {
     pub errors: ErrorsDesign,
     pub load: LoadDesign,
 }
+
+/// Integer-valued parameters by dotted path (tooth counts, planets, pole pairs, picks): they
+/// cannot be toleranced by a continuous distribution.
+pub const INTEGER_PARAMETER_PATHS: [&str; 6] = [
+    "motor.p",
+    "planetary.zs",
+    "planetary.zp",
+    "planetary.zr",
+    "planetary.n",
+    "load.n_pick",
+];
+
+/// A real (f64) scalar parameter of a [`Design`]: its dotted path as in the scenario file, the
+/// unit tag of its study column name, and where it lives (`None`: an optional field not set).
+struct RealParameter {
+    path: &'static str,
+    unit: &'static str,
+    place: fn(&mut Design) -> Option<&mut f64>,
+}
+
+/// `real!(section.field, "unit")` for a plain field, `real!(section.field?, "unit")` for an
+/// `Option<f64>` field.
+macro_rules! real {
+    ($section:ident . $field:ident, $unit:literal) => {
+        RealParameter {
+            path: concat!(stringify!($section), ".", stringify!($field)),
+            unit: $unit,
+            place: |d| Some(&mut d.$section.$field),
+        }
+    };
+    ($section:ident . $field:ident ?, $unit:literal) => {
+        RealParameter {
+            path: concat!(stringify!($section), ".", stringify!($field)),
+            unit: $unit,
+            place: |d| d.$section.$field.as_mut(),
+        }
+    };
+}
+
+/// Every real scalar parameter, in the order of the scenario file. Unit tags: `v` volt, `hz`
+/// hertz, `ohm`, `h` henry, `nm` N·m, `kgm2` kg·m², `nm_rad` N·m/rad, `nms_rad` N·m·s/rad,
+/// `n_m` N/m, `m` metre, `rad`, `kg`, `1` dimensionless (`planetary.gamma_rs` is in mesh
+/// cycles, also tagged `1`). Array elements (torque table points, tooth overrides, load pulses)
+/// are not scalar parameters.
+static REAL_PARAMETERS: [RealParameter; 41] = [
+    real!(motor.u, "v"),
+    real!(motor.f, "hz"),
+    real!(motor.rs, "ohm"),
+    real!(motor.rr, "ohm"),
+    real!(motor.lls, "h"),
+    real!(motor.llr, "h"),
+    real!(motor.lm, "h"),
+    real!(motor.mk?, "nm"),
+    real!(motor.sk?, "1"),
+    real!(shafts.j_mpe, "kgm2"),
+    real!(shafts.i_mp, "1"),
+    real!(shafts.k_mpe, "nm_rad"),
+    real!(shafts.c_mpe, "nms_rad"),
+    real!(shafts.k_pd, "nm_rad"),
+    real!(shafts.c_pd, "nms_rad"),
+    real!(drum.j, "kgm2"),
+    real!(planetary.module, "m"),
+    real!(planetary.alpha, "rad"),
+    real!(planetary.face_width, "m"),
+    real!(planetary.eps_sp?, "1"),
+    real!(planetary.eps_pr?, "1"),
+    real!(planetary.k_sp, "n_m"),
+    real!(planetary.k_pr, "n_m"),
+    real!(planetary.zeta_m, "1"),
+    real!(planetary.shape_a, "1"),
+    real!(planetary.tip_relief, "1"),
+    real!(planetary.gamma_rs, "1"),
+    real!(planetary.backlash?, "m"),
+    real!(planetary.j_s, "kgm2"),
+    real!(planetary.j_p, "kgm2"),
+    real!(planetary.j_r, "kgm2"),
+    real!(planetary.j_c, "kgm2"),
+    real!(planetary.m_p, "kg"),
+    real!(planetary.k_ring, "nm_rad"),
+    real!(planetary.c_ring, "nms_rad"),
+    real!(errors.f_fa, "m"),
+    real!(errors.f_pt, "m"),
+    real!(errors.phi, "rad"),
+    real!(load.m0, "nm"),
+    real!(load.beta, "1"),
+    real!(load.a_pick, "1"),
+];
+
+fn real_parameter(path: &str) -> Option<&'static RealParameter> {
+    REAL_PARAMETERS.iter().find(|p| p.path == path)
+}
+
+/// The dotted paths of every real scalar parameter (`motor.u`, …, `load.a_pick`), in file order.
+pub fn real_parameter_paths() -> impl Iterator<Item = &'static str> {
+    REAL_PARAMETERS.iter().map(|p| p.path)
+}
+
+/// The unit tag of real parameter `path` for column names (e.g. `"v"` for `motor.u`), `None`
+/// if `path` is not a real scalar parameter.
+pub fn real_parameter_unit(path: &str) -> Option<&'static str> {
+    real_parameter(path).map(|p| p.unit)
+}
+
+impl Design {
+    /// The real scalar parameter at dotted `path` (e.g. `"planetary.k_sp"`), in its SI unit;
+    /// `None` if `path` is not a real scalar parameter, or is an optional one that is not set
+    /// (`motor.mk`, `motor.sk`, `planetary.eps_sp`, `planetary.eps_pr`, `planetary.backlash`).
+    pub fn real_parameter_mut(&mut self, path: &str) -> Option<&mut f64> {
+        real_parameter(path).and_then(|p| (p.place)(self))
+    }
+}

@@ -4,16 +4,21 @@
 //! A scenario file has the six physical sections of [`Design`] (`[motor]`, `[shafts]`,
 //! `[drum]`, `[planetary]`, `[errors]`, `[load]`, documented field by field in
 //! [`crate::model::design`]) and a `[run]` section ([`RunSection`]). Unknown sections and
-//! fields are errors. Later optional sections (a `[study]`, a `[fatigue]`) are added as
-//! `#[serde(default)]` fields of the private file struct without touching the existing ones.
+//! fields are errors. Optional sections are `#[serde(default)]` fields of the private file
+//! struct: the `[study]` of a Monte Carlo study ([`study::StudySection`], [`Scenario::study`]).
 //!
 //! [`Scenario::from_path`] and [`Scenario::from_toml_str`] parse and then validate
 //! ([`validate`]): a [`Scenario`] that exists has passed every rule, so [`Scenario::params`]
-//! and the integrators may rely on it. The shipped scenarios are in `scenarios/`.
+//! and the integrators may rely on it. [`Scenario::with_instances`] overrides a study's
+//! instance count (re-validated), and [`Scenario::resolved_text`] writes the scenario after
+//! overrides back as TOML that reads back to the same scenario. The shipped scenarios are in
+//! `scenarios/`.
 
 mod derived;
 mod issues;
 mod relations;
+pub mod study;
+mod study_rules;
 mod values;
 
 pub use issues::{Issue, Issues};
@@ -25,6 +30,7 @@ use crate::model::params::Params;
 use crate::model::teeth::ToothRecords;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+use study::StudySection;
 
 /// How to integrate the scenario (MODEL.md §6, §9): the `[run]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -56,6 +62,7 @@ fn default_record_every() -> u64 {
 pub struct Scenario {
     design: Design,
     run: RunSection,
+    study: Option<StudySection>,
     text: String,
     origin: String,
 }
@@ -76,8 +83,9 @@ pub enum ScenarioError {
     Invalid { origin: String, issues: Issues },
 }
 
-/// The file as parsed, before validation. New optional sections go here.
-#[derive(Deserialize)]
+/// The file as parsed, before validation (and as [`Scenario::resolved_text`] writes it).
+/// New optional sections go here.
+#[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ScenarioFile {
     motor: MotorDesign,
@@ -87,6 +95,8 @@ struct ScenarioFile {
     errors: ErrorsDesign,
     load: LoadDesign,
     run: RunSection,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    study: Option<StudySection>,
 }
 
 impl Scenario {
@@ -106,6 +116,11 @@ impl Scenario {
             origin: origin.to_string(),
             source,
         })?;
+        Scenario::from_file(file, text.to_string(), origin.to_string())
+    }
+
+    /// Validates `file`, read from `text` at `origin`.
+    fn from_file(file: ScenarioFile, text: String, origin: String) -> Result<Scenario, ScenarioError> {
         let design = Design {
             motor: file.motor,
             shafts: file.shafts,
@@ -114,16 +129,60 @@ impl Scenario {
             errors: file.errors,
             load: file.load,
         };
-        validate(&design, &file.run).map_err(|issues| ScenarioError::Invalid {
-            origin: origin.to_string(),
-            issues,
-        })?;
+        if let Err(issues) = validate(&design, &file.run, file.study.as_ref()) {
+            return Err(ScenarioError::Invalid { origin, issues });
+        }
         Ok(Scenario {
             design,
             run: file.run,
-            text: text.to_string(),
-            origin: origin.to_string(),
+            study: file.study,
+            text,
+            origin,
         })
+    }
+
+    /// The scenario as a file struct again.
+    fn file(&self) -> ScenarioFile {
+        let d = self.design.clone();
+        ScenarioFile {
+            motor: d.motor,
+            shafts: d.shafts,
+            drum: d.drum,
+            planetary: d.planetary,
+            errors: d.errors,
+            load: d.load,
+            run: self.run.clone(),
+            study: self.study.clone(),
+        }
+    }
+
+    /// The same scenario with the study's instance count set to `instances` (the
+    /// `--instances` override), validated again. [`Scenario::text`] stays the text read;
+    /// [`Scenario::resolved_text`] shows the override. An error if the scenario has no
+    /// `[study]` or `instances` is not allowed (below 1).
+    pub fn with_instances(&self, instances: u64) -> Result<Scenario, ScenarioError> {
+        let mut file = self.file();
+        let Some(study) = file.study.as_mut() else {
+            let mut issues = Issues::default();
+            issues.push(
+                "study.instances",
+                format!("{instances} (--instances)"),
+                "needs a [study] section: the scenario has none",
+            );
+            return Err(ScenarioError::Invalid {
+                origin: self.origin.clone(),
+                issues,
+            });
+        };
+        study.instances = instances;
+        Scenario::from_file(file, self.text.clone(), self.origin.clone())
+    }
+
+    /// The scenario after overrides as TOML (every section, defaults written out): read
+    /// back with [`Scenario::from_toml_str`] it gives the same design, run and study
+    /// sections. Studies store it with their results.
+    pub fn resolved_text(&self) -> String {
+        toml::to_string(&self.file()).expect("a validated scenario has only TOML-representable values")
     }
 
     /// The six physical sections.
@@ -134,6 +193,11 @@ impl Scenario {
     /// The `[run]` section.
     pub fn run(&self) -> &RunSection {
         &self.run
+    }
+
+    /// The `[study]` section, if the scenario has one.
+    pub fn study(&self) -> Option<&StudySection> {
+        self.study.as_ref()
     }
 
     /// The derived parameters in f64, with the scenario's tooth records and step.
@@ -157,15 +221,15 @@ impl Scenario {
     }
 }
 
-/// Checks `design` and `run` against every rule, in three stages: each value on its own, then
-/// the relations between values (gear geometry, contact ratios, tooth indices, the time grid),
-/// then what needs the derived parameters (a loaded steady state, the RK4 stability limit).
-/// A stage runs only when the previous one found nothing; all issues of the failing stage are
-/// returned.
-pub fn validate(design: &Design, run: &RunSection) -> Result<(), Issues> {
+/// Checks `design`, `run` and `study` against every rule, in three stages: each value on its
+/// own, then the relations between values (gear geometry, contact ratios, tooth indices, the
+/// time grid, the study's window and distributions against the design), then what needs the
+/// derived parameters (a loaded steady state, the RK4 stability limit). A stage runs only when
+/// the previous one found nothing; all issues of the failing stage are returned.
+pub fn validate(design: &Design, run: &RunSection, study: Option<&StudySection>) -> Result<(), Issues> {
     let stages: [&dyn Fn() -> Issues; 3] = [
-        &|| values::check(design, run),
-        &|| relations::check(design, run),
+        &|| values::check(design, run, study),
+        &|| relations::check(design, run, study),
         &|| derived::check(design, run),
     ];
     for stage in stages {

@@ -3,17 +3,18 @@
 //! Runs only on values that passed stage 1.
 
 use super::issues::{toml_repr, Issues};
-use super::RunSection;
+use super::study::StudySection;
+use super::{study_rules, RunSection};
 use crate::model::design::{Design, Gear, LoadDesign, MotorDesign, MotorModel, PlanetaryDesign, ToothError};
 use crate::model::mesh::MAX_PAIRS;
 use crate::model::planetary::{Geometry, MAX_PLANETS};
 use std::f64::consts::PI;
 
-/// Largest distance of `t_end` from the step grid, in steps.
+/// Largest distance of `t_end` (and of a study's `t_from`, `t_to`) from the step grid, in steps.
 pub const GRID_TOLERANCE_STEPS: f64 = 1e-6;
 
 /// Every relation rule.
-pub(super) fn check(d: &Design, run: &RunSection) -> Issues {
+pub(super) fn check(d: &Design, run: &RunSection, study: Option<&StudySection>) -> Issues {
     let mut out = Issues::default();
     motor_table(&mut out, &d.motor);
     gear_teeth(&mut out, &d.planetary);
@@ -24,6 +25,9 @@ pub(super) fn check(d: &Design, run: &RunSection) -> Issues {
     }
     load_shape(&mut out, &d.load);
     time_grid(&mut out, run);
+    if let Some(s) = study {
+        study_rules::relations(&mut out, d, run, s);
+    }
     out
 }
 

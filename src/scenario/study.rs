@@ -1,8 +1,54 @@
 //! The `[study]` section: a Monte Carlo study over tolerances, profile errors and seam
 //! hardness (issue: Monte Carlo studies on the reference backend).
+//!
+//! ```toml
+//! [study]
+//! instances = 10000          # ≥ 1 (`--instances N` overrides it)
+//! seed = 20240611            # master seed of every stream
+//! design = "random"          # or "lhs"
+//! t_from = 0.1               # analysis window [t_from, t_to], s, both on the step grid
+//! t_to = 1.1                 # integration stops here; [run] t_end is not used
+//! max_compression_m = 1e-3   # divergence bound on every compression, m (default 1e-3)
+//!
+//! [[study.threshold]]
+//! statistic = "peak_sp_force_n"
+//! op = ">"
+//! value = 2.0e5
+//!
+//! [study.tolerances]         # quoted dotted paths of real parameters
+//! "motor.u" = { dist = "normal", rel_sd = 0.03, min = 592.38, max = 724.02 }
+//! "load.m0" = { dist = "lognormal", gsd = 1.105 }
+//!
+//! [study.errors]             # per-tooth profile errors
+//! grade = 7                  # ISO 1328-1:2013 flank tolerance class
+//!
+//! [study.inclusions]         # seam hardness: Poisson arrivals over [t_from, t_to)
+//! rate = 2.0
+//! amplitude = { dist = "lognormal", median = 0.5, gsd = 1.6 }
+//! width = { dist = "uniform", min = 0.02, max = 0.1 }
+//! tau = { dist = "uniform", min = 0.0, max = 0.3 }
+//! ```
+//!
+//! The window: `t_from` and `t_to` are whole numbers of steps `dt` (within
+//! [`super::GRID_TOLERANCE_STEPS`] of a step), `0 ≤ t_from < t_to`. A study integrates every
+//! instance from t = 0 to `t_to`, whatever `[run] t_end` says (`t_to` may lie before or after
+//! it); `t_end` only serves a plain `run` of the scenario.
+//!
+//! How the values are drawn, and the streams that make them reproducible, are described in
+//! [`crate::study::plan`].
 
+use crate::sampling::Distribution;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+
+/// Boolean statistics a threshold may name besides [`crate::study::rows::NUMERIC_STATISTICS`].
+/// A flag counts as 1 when true and 0 when false, so `op = ">"` with `value = 0.5` is "is
+/// true" and `op = "<"` with `value = 0.5` "is false"; a flag's threshold value must lie
+/// strictly between 0 and 1.
+pub const THRESHOLD_FLAGS: [&str; 3] = ["stalled", "diverged", "no_steady_state"];
+
+/// Lowest and highest ISO 1328-1:2013 flank tolerance classes.
+pub const ISO_GRADES: std::ops::RangeInclusive<u32> = 1..=11;
 
 /// How instances are placed in the space of toleranced parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -25,6 +71,8 @@ pub enum ThresholdOp {
 }
 
 /// `[[study.threshold]]`: the probability that a statistic exceeds (or falls below) a value.
+/// `statistic` is one of [`crate::study::rows::NUMERIC_STATISTICS`] or of [`THRESHOLD_FLAGS`];
+/// `value` is finite, in the statistic's unit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Threshold {
@@ -34,7 +82,9 @@ pub struct Threshold {
     pub value: f64,
 }
 
-/// A distribution as written in the scenario. Values are in the parameter's own unit.
+/// A distribution as written in the scenario. Values are in the parameter's own unit. Where a
+/// parameter has a nominal (a toleranced scenario value, the `[errors]` defaults) it is the
+/// default `mean`, `median` or `mode`; where it has none (inclusions) those must be given.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "dist", rename_all = "lowercase", deny_unknown_fields)]
 pub enum DistSpec {
@@ -75,10 +125,13 @@ pub enum DistSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudyErrors {
-    /// ISO 1328-1 flank tolerance class A (e.g. 7): `f_pt ~ N(0, fpT/(3√2))`,
-    /// `f_fα = |N(0, ffαT/6)|`, `φ ~ U[0, 2π)`.
+    /// ISO 1328-1 flank tolerance class A, an integer in [`ISO_GRADES`] (e.g. 7):
+    /// `f_pt ~ N(0, fpT/(3√2))`, `f_fα = |N(0, ffαT/6)|`, `φ ~ U[0, 2π)` on every tooth and
+    /// flank, with (unrounded, d = m·z and m in mm) `fpT = (0.001·d + 0.4·m + 5)·√2^(A−5)` µm
+    /// and `ffαT = (0.55·m + 5)·√2^(A−5)` µm, from the nominal module and tooth counts.
+    /// Excludes the explicit distributions.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub grade: Option<f64>,
+    pub grade: Option<u32>,
     /// Pitch deviation, m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub f_pt: Option<DistSpec>,
@@ -100,7 +153,8 @@ pub struct StudyInclusions {
     pub amplitude: DistSpec,
     /// Pulse width `w`, s.
     pub width: DistSpec,
-    /// Rise time as a fraction of the width, within [0, 0.5].
+    /// Rise time as a fraction of the width, 1: its support within [0, 0.5] (the pulse's `τ`
+    /// in seconds is this fraction times its width).
     pub tau: DistSpec,
     /// Most inclusions an instance may draw; default the smallest c with P(N > c) ≤ 1e-12.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -111,7 +165,7 @@ pub struct StudyInclusions {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudySection {
-    /// Number of instances.
+    /// Number of instances, 1 ≤ instances ≤ 2^63 − 1 (a TOML integer).
     pub instances: u64,
     /// Master seed of every random stream.
     pub seed: u64,
@@ -127,7 +181,8 @@ pub struct StudySection {
     /// Exceedance thresholds.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub threshold: Vec<Threshold>,
-    /// Toleranced parameters by quoted dotted path, e.g. `"planetary.k_sp"`.
+    /// Toleranced parameters by quoted dotted path, e.g. `"planetary.k_sp"`: a real parameter
+    /// of the design ([`crate::model::design::real_parameter_paths`]), set in the scenario.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub tolerances: BTreeMap<String, DistSpec>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -138,4 +193,54 @@ pub struct StudySection {
 
 fn default_max_compression() -> f64 {
     1e-3
+}
+
+impl DistSpec {
+    /// The distribution this spec describes, with `nominal` (the parameter's scenario value,
+    /// `None` where there is none) as the default `mean`, `median` or `mode`; `rel_sd` gives
+    /// `sd = rel_sd·|mean|`. Errors say what is missing or contradictory; the distribution's own
+    /// parameters are checked by [`Distribution::validate`].
+    pub fn distribution(&self, nominal: Option<f64>) -> Result<Distribution, String> {
+        let given = |value: Option<f64>, name: &str| {
+            value
+                .or(nominal)
+                .ok_or_else(|| format!("needs a {name}: there is no nominal value to default to"))
+        };
+        match *self {
+            DistSpec::Normal {
+                mean,
+                sd,
+                rel_sd,
+                min,
+                max,
+            } => {
+                let mean = given(mean, "mean")?;
+                let sd = normal_sd(mean, sd, rel_sd)?;
+                Ok(Distribution::Normal { mean, sd, min, max })
+            }
+            DistSpec::Uniform { min, max } => Ok(Distribution::Uniform { min, max }),
+            DistSpec::Lognormal { median, gsd } => Ok(Distribution::LogNormal {
+                median: given(median, "median")?,
+                gsd,
+            }),
+            DistSpec::Triangular { min, mode, max } => Ok(Distribution::Triangular {
+                min,
+                mode: given(mode, "mode")?,
+                max,
+            }),
+        }
+    }
+}
+
+/// A normal's sd from exactly one of `sd` and `rel_sd > 0` (`sd = rel_sd·|mean|`).
+fn normal_sd(mean: f64, sd: Option<f64>, rel_sd: Option<f64>) -> Result<f64, String> {
+    match (sd, rel_sd) {
+        (Some(sd), None) => Ok(sd),
+        (None, Some(rel)) if rel > 0.0 && rel.is_finite() => Ok(rel * mean.abs()),
+        (None, Some(rel)) => Err(format!("normal rel_sd = {rel}; allowed: a finite rel_sd > 0")),
+        (Some(sd), Some(rel)) => Err(format!(
+            "normal with both sd = {sd} and rel_sd = {rel}; allowed: exactly one of them"
+        )),
+        (None, None) => Err("normal needs sd or rel_sd (exactly one of them)".to_string()),
+    }
 }

@@ -1,14 +1,15 @@
 //! Validation stage 1: each value on its own (finite, sign, range).
 
 use super::issues::Issues;
-use super::RunSection;
+use super::study::StudySection;
+use super::{study_rules, RunSection};
 use crate::model::design::{
     Design, ErrorsDesign, LoadDesign, MotorDesign, PlanetaryDesign, PulseDesign, ShaftsDesign, ToothError,
 };
 use std::f64::consts::FRAC_PI_2;
 
 /// Every per-value rule of every section.
-pub(super) fn check(d: &Design, run: &RunSection) -> Issues {
+pub(super) fn check(d: &Design, run: &RunSection, study: Option<&StudySection>) -> Issues {
     let mut out = Issues::default();
     motor(&mut out, &d.motor);
     shafts(&mut out, &d.shafts);
@@ -17,6 +18,9 @@ pub(super) fn check(d: &Design, run: &RunSection) -> Issues {
     errors(&mut out, &d.errors);
     load(&mut out, &d.load);
     run_section(&mut out, run);
+    if let Some(s) = study {
+        study_rules::values(&mut out, s);
+    }
     out
 }
 

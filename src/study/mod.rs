@@ -1,5 +1,7 @@
 //! Monte Carlo studies: per-instance inputs, integration, rows, summaries.
 
+pub mod engine;
 pub mod inputs;
 pub mod outcome;
+pub mod plan;
 pub mod rows;

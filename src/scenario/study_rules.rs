@@ -1,0 +1,326 @@
+//! Validation of the `[study]` section ([`super::study`]): its values on their own in stage 1,
+//! its relations with the design and the step grid in stage 2. Each issue names the field
+//! (`study.tolerances."motor.u"`, `study.inclusions.width`, …), its value and what is allowed.
+
+use super::issues::{toml_repr, Issues};
+use super::study::{DistSpec, StudyErrors, StudyInclusions, StudySection, Threshold, ISO_GRADES, THRESHOLD_FLAGS};
+use super::{RunSection, GRID_TOLERANCE_STEPS};
+use crate::model::design::{real_parameter_paths, real_parameter_unit, Design, INTEGER_PARAMETER_PATHS};
+use crate::model::mesh::MAX_PAIRS;
+use crate::sampling::Distribution;
+use crate::study::rows::NUMERIC_STATISTICS;
+use std::f64::consts::FRAC_PI_2;
+
+/// Stage 1: counts, times, bounds, thresholds, the error grade and the inclusion rate.
+pub(super) fn values(out: &mut Issues, s: &StudySection) {
+    if !(1..=i64::MAX as u64).contains(&s.instances) {
+        out.push(
+            "study.instances",
+            s.instances,
+            format!("must be in 1..={} (a TOML integer)", i64::MAX),
+        );
+    }
+    out.non_negative("study.t_from", s.t_from);
+    out.positive("study.t_to", s.t_to);
+    out.positive("study.max_compression_m", s.max_compression_m);
+    for (k, t) in s.threshold.iter().enumerate() {
+        threshold(out, &format!("study.threshold[{k}]"), t);
+    }
+    if let Some(e) = &s.errors {
+        errors_form(out, e);
+    }
+    if let Some(inc) = &s.inclusions {
+        out.non_negative("study.inclusions.rate", inc.rate);
+    }
+}
+
+/// Stage 2: the window on the step grid, the tolerances against the design, and every
+/// distribution against the values its quantity may take.
+pub(super) fn relations(out: &mut Issues, d: &Design, run: &RunSection, s: &StudySection) {
+    window(out, run.dt, s);
+    let mut nominal = d.clone();
+    for (key, spec) in &s.tolerances {
+        tolerance(out, &mut nominal, key, spec, s.errors.as_ref());
+    }
+    if let Some(e) = &s.errors {
+        error_distributions(out, d, e);
+    }
+    if let Some(inc) = &s.inclusions {
+        inclusions(out, inc);
+    }
+}
+
+/// A known statistic and a finite value; a flag's value strictly between 0 and 1.
+fn threshold(out: &mut Issues, at: &str, t: &Threshold) {
+    let name = t.statistic.as_str();
+    let flag = THRESHOLD_FLAGS.contains(&name);
+    if !flag && !NUMERIC_STATISTICS.contains(&name) {
+        let rule = format!(
+            "is not a statistic; allowed: one of {} or the flags {}",
+            NUMERIC_STATISTICS.join(", "),
+            THRESHOLD_FLAGS.join(", ")
+        );
+        out.push(format!("{at}.statistic"), format!("{name:?}"), rule);
+    }
+    if !t.value.is_finite() {
+        out.push(format!("{at}.value"), t.value, "must be finite");
+    } else if flag && !(t.value > 0.0 && t.value < 1.0) {
+        let rule = format!(
+            "must be strictly between 0 and 1 for the flag {name} (false = 0, true = 1; \
+             op = \">\" with value = 0.5 means \"is true\")"
+        );
+        out.push(format!("{at}.value"), t.value, rule);
+    }
+}
+
+/// `[study.errors]`: a grade in [`ISO_GRADES`], or explicit distributions, not both, not neither.
+fn errors_form(out: &mut Issues, e: &StudyErrors) {
+    let explicit = e.f_pt.is_some() || e.f_fa.is_some() || e.phi.is_some();
+    match e.grade {
+        Some(g) if !ISO_GRADES.contains(&g) => out.push(
+            "study.errors.grade",
+            g,
+            format!(
+                "must be an ISO 1328-1:2013 flank tolerance class in {}..={}",
+                ISO_GRADES.start(),
+                ISO_GRADES.end()
+            ),
+        ),
+        Some(g) if explicit => out.push(
+            "study.errors.grade",
+            g,
+            "excludes explicit f_pt, f_fa and phi distributions: give a grade or distributions, not both",
+        ),
+        None if !explicit => out.push(
+            "study.errors",
+            "{}",
+            "needs a grade or at least one of the distributions f_pt, f_fa, phi",
+        ),
+        _ => {}
+    }
+}
+
+/// `t_from < t_to`, both whole numbers of steps.
+fn window(out: &mut Issues, dt: f64, s: &StudySection) {
+    let from = grid_steps(out, "study.t_from", s.t_from, dt);
+    let to = grid_steps(out, "study.t_to", s.t_to, dt);
+    if let (Some(from), Some(to)) = (from, to) {
+        if from >= to {
+            let rule = format!(
+                "must be above study.t_from = {} s (at least one step dt = {dt} s)",
+                s.t_from
+            );
+            out.push("study.t_to", s.t_to, rule);
+        }
+    }
+}
+
+/// `round(t/dt)` if `t` is within [`GRID_TOLERANCE_STEPS`] of the grid; an issue otherwise.
+fn grid_steps(out: &mut Issues, field: &str, t: f64, dt: f64) -> Option<i64> {
+    let steps = t / dt;
+    let off = (steps - steps.round()).abs();
+    if off > GRID_TOLERANCE_STEPS {
+        let rule = format!(
+            "must be a whole number of steps dt = {dt} s: it is {steps:.3} steps (tolerance \
+             {GRID_TOLERANCE_STEPS:e} of a step)"
+        );
+        out.push(field, t, rule);
+        return None;
+    }
+    Some(steps.round() as i64)
+}
+
+/// One `[study.tolerances]` entry: a set real parameter, not one `[study.errors]` draws per
+/// tooth, whose distribution is valid and stays within the parameter's physical range.
+fn tolerance(out: &mut Issues, nominal: &mut Design, key: &str, spec: &DistSpec, errors: Option<&StudyErrors>) {
+    let field = format!("study.tolerances.{key:?}");
+    let value = toml_repr(spec);
+    let checked = nominal_value(nominal, key)
+        .and_then(|v| not_drawn_per_tooth(key, errors).map(|()| v))
+        .and_then(|v| checked_distribution(&field, spec, Some(v), parameter_domain(key)));
+    if let Err(rule) = checked {
+        out.push(field, value, rule);
+    }
+}
+
+/// The scenario value of real parameter `key`, or why `key` cannot be toleranced.
+fn nominal_value(nominal: &mut Design, key: &str) -> Result<f64, String> {
+    if INTEGER_PARAMETER_PATHS.contains(&key) {
+        return Err(format!(
+            "{key} is an integer parameter; allowed: a real parameter ({})",
+            real_parameter_paths().collect::<Vec<_>>().join(", ")
+        ));
+    }
+    if real_parameter_unit(key).is_none() {
+        return Err(format!(
+            "{key} is not a real parameter of the design; allowed: one of {}",
+            real_parameter_paths().collect::<Vec<_>>().join(", ")
+        ));
+    }
+    nominal.real_parameter_mut(key).copied().ok_or_else(|| {
+        format!("{key} is optional and not set in this scenario: set it to give the tolerance its nominal value")
+    })
+}
+
+/// `errors.f_pt`, `errors.f_fa` and `errors.phi` are the default of every tooth: toleranced,
+/// they would be overwritten when `[study.errors]` draws that field per tooth.
+fn not_drawn_per_tooth(key: &str, errors: Option<&StudyErrors>) -> Result<(), String> {
+    let Some(e) = errors else { return Ok(()) };
+    let drawn = match key {
+        "errors.f_pt" => e.f_pt.is_some(),
+        "errors.f_fa" => e.f_fa.is_some(),
+        "errors.phi" => e.phi.is_some(),
+        _ => false,
+    };
+    if drawn || (e.grade.is_some() && key.starts_with("errors.")) {
+        return Err(format!(
+            "[study.errors] draws {} per tooth, so a tolerance on the scenario's default would \
+             have no effect; allowed: tolerance it or draw it per tooth, not both",
+            key.trim_start_matches("errors.")
+        ));
+    }
+    Ok(())
+}
+
+/// The explicit `[study.errors]` distributions, defaulting to the `[errors]` values.
+fn error_distributions(out: &mut Issues, d: &Design, e: &StudyErrors) {
+    let fields = [
+        ("f_pt", &e.f_pt, d.errors.f_pt, Domain::ANY),
+        ("f_fa", &e.f_fa, d.errors.f_fa, Domain::NON_NEGATIVE),
+        ("phi", &e.phi, d.errors.phi, Domain::ANY),
+    ];
+    for (name, spec, nominal, domain) in fields {
+        if let Some(spec) = spec {
+            let field = format!("study.errors.{name}");
+            if let Err(rule) = checked_distribution(&field, spec, Some(nominal), domain) {
+                out.push(field, toml_repr(spec), rule);
+            }
+        }
+    }
+}
+
+/// `[study.inclusions]`: amplitudes keep the load positive (> −1), widths are > 0, rise
+/// fractions lie in [0, 0.5]; none has a nominal.
+fn inclusions(out: &mut Issues, inc: &StudyInclusions) {
+    let fields = [
+        (
+            "amplitude",
+            &inc.amplitude,
+            Domain::closed(-1.0, f64::INFINITY).open_min(),
+        ),
+        ("width", &inc.width, Domain::POSITIVE),
+        ("tau", &inc.tau, Domain::closed(0.0, 0.5)),
+    ];
+    for (name, spec, domain) in fields {
+        let field = format!("study.inclusions.{name}");
+        if let Err(rule) = checked_distribution(&field, spec, None, domain) {
+            out.push(field, toml_repr(spec), rule);
+        }
+    }
+}
+
+/// `spec` as a distribution checked by [`Distribution::validate`] and against `domain`.
+fn checked_distribution(
+    field: &str,
+    spec: &DistSpec,
+    nominal: Option<f64>,
+    domain: Domain,
+) -> Result<Distribution, String> {
+    let dist = spec.distribution(nominal)?;
+    dist.validate(field, domain.min)
+        .map_err(|m| without_prefix(m, &format!("{field}: ")))?;
+    domain.contains(&dist)?;
+    Ok(dist)
+}
+
+/// `message` without its leading `prefix` (the field, which the issue names already).
+fn without_prefix(message: String, prefix: &str) -> String {
+    message.strip_prefix(prefix).map(str::to_string).unwrap_or(message)
+}
+
+/// The values a quantity may take: `min` to `max`, each end open or closed.
+#[derive(Debug, Clone, Copy)]
+struct Domain {
+    min: f64,
+    min_open: bool,
+    max: f64,
+    max_open: bool,
+}
+
+impl Domain {
+    const ANY: Domain = Domain::closed(f64::NEG_INFINITY, f64::INFINITY);
+    const POSITIVE: Domain = Domain::closed(0.0, f64::INFINITY).open_min();
+    const NON_NEGATIVE: Domain = Domain::closed(0.0, f64::INFINITY);
+
+    /// `[min, max]`.
+    const fn closed(min: f64, max: f64) -> Domain {
+        Domain {
+            min,
+            min_open: false,
+            max,
+            max_open: false,
+        }
+    }
+
+    /// The same without its lower end.
+    const fn open_min(self) -> Domain {
+        Domain { min_open: true, ..self }
+    }
+
+    /// The same without its upper end.
+    const fn open_max(self) -> Domain {
+        Domain { max_open: true, ..self }
+    }
+
+    /// The interval as text, e.g. `(0, 1.5707963267948966)` or `[0, inf)`.
+    fn describe(&self) -> String {
+        let open = if self.min_open || self.min.is_infinite() {
+            '('
+        } else {
+            '['
+        };
+        let close = if self.max_open || self.max.is_infinite() {
+            ')'
+        } else {
+            ']'
+        };
+        format!("{open}{}, {}{close}", self.min, self.max)
+    }
+
+    /// Whether `dist`'s support lies in the domain. A support bound counts as reachable
+    /// (rounding can reach it) except the lognormal's 0.
+    fn contains(&self, dist: &Distribution) -> Result<(), String> {
+        let (lowest, highest) = dist.support();
+        let lowest_reached = !matches!(dist, Distribution::LogNormal { .. });
+        let low_ok = lowest > self.min || (lowest == self.min && !(self.min_open && lowest_reached));
+        let high_ok = highest < self.max || (highest == self.max && !self.max_open);
+        if low_ok && high_ok {
+            return Ok(());
+        }
+        Err(format!(
+            "{dist} takes values in [{lowest}, {highest}], outside the physical range {}; allowed: \
+             a distribution whose values stay in {}",
+            self.describe(),
+            self.describe()
+        ))
+    }
+}
+
+/// The physical range of real parameter `path` (MODEL.md §1–§5, as stage 1 checks the
+/// scenario's own values): dampings, ζm, β, the pick ripple and the form deviation ≥ 0; the
+/// shape factor in [0, 1), tip relief in [0, 0.5], α in (0, π/2), contact ratios in
+/// [1, MAX_PAIRS); the pitch deviation, its phase and γrs anything; every other real parameter
+/// (inertias, stiffnesses, resistances, inductances, voltage, frequency, module, ratio, masses,
+/// loads, Kloss values, backlash) > 0.
+fn parameter_domain(path: &str) -> Domain {
+    match path {
+        "shafts.c_mpe" | "shafts.c_pd" | "planetary.c_ring" | "planetary.zeta_m" | "load.beta" | "load.a_pick"
+        | "errors.f_fa" => Domain::NON_NEGATIVE,
+        "planetary.shape_a" => Domain::closed(0.0, 1.0).open_max(),
+        "planetary.tip_relief" => Domain::closed(0.0, 0.5),
+        "planetary.alpha" => Domain::closed(0.0, FRAC_PI_2).open_min().open_max(),
+        "planetary.eps_sp" | "planetary.eps_pr" => Domain::closed(1.0, MAX_PAIRS as f64).open_max(),
+        "planetary.gamma_rs" | "errors.f_pt" | "errors.phi" => Domain::ANY,
+        _ => Domain::POSITIVE,
+    }
+}

@@ -1,0 +1,491 @@
+//! The plan of a Monte Carlo study: every instance's inputs, drawn on demand from the
+//! scenario's `[study]` section ([`crate::scenario::study`]).
+//!
+//! # Reproducibility contract
+//!
+//! Every random number is a uniform `u = Stream::new(seed, path).uniform(i, 0)` of the
+//! counter-based [`Stream`] keyed by the master `seed` and a parameter path, at counter
+//! `i` = the instance index (draw 0), and every value is its inverse CDF `F⁻¹(u)`
+//! ([`Distribution::quantile`]). The paths:
+//!
+//! - `tol/<path>`: the toleranced parameter `<path>` (a key of `[study.tolerances]`, e.g.
+//!   `tol/motor.u`). Under `design = "random"`, `u` is the stream's uniform; under `"lhs"` it
+//!   is [`latin_uniform`]`(stream, n, i)`: instance i lies in stratum π(i) of the n
+//!   equal-probability strata of the (truncated) distribution, π keyed by the same stream.
+//! - `teeth/sun/<t>/f_pt`, `teeth/sun/<t>/f_fa`, `teeth/sun/<t>/phi` (t = 0 … zs − 1), the
+//!   same under `teeth/ring/<t>/…` (t < zr), and `teeth/planet<n>/<t>/f_pt`, `…/f_fa_sun`,
+//!   `…/phi_sun`, `…/f_fa_ring`, `…/phi_ring` (n = 1 … N, t < zp): the tooth records, with
+//!   `[study.errors]` only. A grade draws `f_pt = F⁻¹(u)` of N(0, fpT/(3√2)),
+//!   `f_fα = |F⁻¹(u)|` of N(0, ffαT/6) and `φ = 2π·u` (tolerances from the nominal module and
+//!   tooth counts); explicit distributions draw their fields by `F⁻¹(u)` and keep the
+//!   scenario's records in the others. Metres and radians.
+//! - `inclusions/count`: the number of inclusions, the Poisson(λ·T) count at `u`
+//!   ([`poisson::count`], T = t_to − t_from).
+//! - `inclusions/<k>/t`, `…/a`, `…/w`, `…/tau` (k = 0 … count − 1, in draw order): start
+//!   `t = t_from + u·T` (in [t_from, t_to)), amplitude, width (s) and rise fraction `F⁻¹(u)`;
+//!   the pulse's rise time is the fraction times the width, in s. The drawn inclusions are
+//!   sorted by start time and appended to `load.pulse` after the scenario's own pulses.
+//!
+//! So under `random` instance i's inputs depend on (seed, i) alone: the first m instances of
+//! a study of n are those of the same study with m instances. Under `lhs` the toleranced
+//! values depend on n too; tooth errors and inclusions are drawn as under `random`.
+//!
+//! [`StudyPlan::new`] draws every instance's inclusion count first and refuses a study in
+//! which one exceeds the cap (default [`poisson::cap`]`(λ·T)`, P(count > cap) ≤ 1e-12).
+
+use super::inputs::InstanceInputs;
+use super::outcome::Integration;
+use crate::model::design::{real_parameter_unit, Design, PulseDesign};
+use crate::model::teeth::{PlanetToothRecord, ToothRecord, ToothRecords};
+use crate::sampling::lhs::latin_uniform;
+use crate::sampling::{poisson, Distribution, Stream};
+use crate::scenario::study::{DistSpec, SamplingDesign, StudyErrors, StudyInclusions, StudySection};
+use crate::scenario::Scenario;
+use crate::stats::instance::Window;
+use std::f64::consts::{PI, SQRT_2};
+
+/// The draw of a stream that every value uses.
+const DRAW: u32 = 0;
+
+/// Why a study's inputs cannot be drawn.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    /// The scenario has no `[study]` section.
+    #[error("scenario {origin} has no [study] section: a study needs one (instances, seed, design, window)")]
+    NoStudy { origin: String },
+    /// An instance drew more inclusions than the cap allows.
+    #[error(
+        "instance {instance}: {count} inclusions drawn, above the cap {cap} (λ·T = {mean:?}); \
+         raise study.inclusions.cap or lower the rate"
+    )]
+    InclusionCap {
+        instance: u64,
+        count: u64,
+        cap: u64,
+        mean: f64,
+    },
+    /// An instance index beyond the study.
+    #[error("instance {instance} is not in the study: it has {instances} instances, numbered from 0")]
+    NoInstance { instance: u64, instances: u64 },
+}
+
+/// The column name of real parameter `path`: `in_<path, '.' → '_'>_<unit>`, e.g.
+/// `in_motor_u_v`; `None` if `path` is not a real parameter.
+pub fn scalar_column(path: &str) -> Option<String> {
+    real_parameter_unit(path).map(|unit| format!("in_{}_{unit}", path.replace('.', "_")))
+}
+
+/// A study's plan: the nominal design and how each instance departs from it.
+#[derive(Debug, Clone)]
+pub struct StudyPlan {
+    instances: u64,
+    seed: u64,
+    design_kind: SamplingDesign,
+    nominal: Design,
+    integration: Integration,
+    tolerances: Vec<Tolerance>,
+    columns: Vec<String>,
+    teeth: Option<ToothDraws>,
+    inclusions: Option<InclusionDraws>,
+}
+
+impl StudyPlan {
+    /// The plan of `scenario`'s `[study]`; draws every instance's inclusion count and fails
+    /// on the first above the cap.
+    pub fn new(scenario: &Scenario) -> Result<StudyPlan, PlanError> {
+        let study = scenario.study().ok_or_else(|| PlanError::NoStudy {
+            origin: scenario.origin().to_string(),
+        })?;
+        let nominal = scenario.design();
+        let tolerances = study
+            .tolerances
+            .iter()
+            .map(|(path, spec)| Tolerance::new(study.seed, &nominal, path, spec))
+            .collect::<Vec<_>>();
+        let plan = StudyPlan {
+            instances: study.instances,
+            seed: study.seed,
+            design_kind: study.design,
+            columns: tolerances.iter().map(|t| t.column.clone()).collect(),
+            tolerances,
+            teeth: study.errors.as_ref().map(|e| ToothDraws::new(study.seed, &nominal, e)),
+            inclusions: study.inclusions.as_ref().map(|inc| InclusionDraws::new(study, inc)),
+            integration: integration(scenario, study),
+            nominal,
+        };
+        if let Some(inc) = &plan.inclusions {
+            (0..plan.instances).try_for_each(|i| inc.count(i).map(drop))?;
+        }
+        Ok(plan)
+    }
+
+    /// Number of instances.
+    pub fn instances(&self) -> u64 {
+        self.instances
+    }
+
+    /// Master seed of every stream.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// Random or Latin hypercube placement of the toleranced parameters.
+    pub fn design_kind(&self) -> SamplingDesign {
+        self.design_kind
+    }
+
+    /// How every instance is integrated: the scenario's step and start, the study's window
+    /// `[t_from, t_to]` on the step grid (integration stops at `t_to`) and divergence bound.
+    pub fn integration(&self) -> Integration {
+        self.integration
+    }
+
+    /// Column names of the toleranced parameters (see [`scalar_column`]), in key order.
+    pub fn scalar_columns(&self) -> &[String] {
+        &self.columns
+    }
+
+    /// The toleranced parameters' paths and distributions, in the order of
+    /// [`StudyPlan::scalar_columns`].
+    pub fn tolerances(&self) -> impl Iterator<Item = (&str, Distribution)> {
+        self.tolerances.iter().map(|t| (t.path.as_str(), t.distribution))
+    }
+
+    /// The inputs of instance `i` (0 ≤ i < [`StudyPlan::instances`]).
+    pub fn inputs(&self, i: u64) -> Result<InstanceInputs, PlanError> {
+        if i >= self.instances {
+            return Err(PlanError::NoInstance {
+                instance: i,
+                instances: self.instances,
+            });
+        }
+        let mut design = self.nominal.clone();
+        let scalars = self
+            .tolerances
+            .iter()
+            .map(|t| t.apply(&mut design, self.uniform(t, i)))
+            .collect();
+        let mut records = ToothRecords::from_design(&design);
+        if let Some(teeth) = &self.teeth {
+            teeth.apply(&mut records, i);
+        }
+        let inclusions = match &self.inclusions {
+            Some(inc) => inc.draw(i)?,
+            None => Vec::new(),
+        };
+        design.load.pulse.extend(inclusions.iter().cloned());
+        Ok(InstanceInputs {
+            instance: i,
+            design,
+            records,
+            scalars,
+            inclusions,
+        })
+    }
+
+    /// The uniform behind toleranced parameter `t` of instance `i`.
+    fn uniform(&self, t: &Tolerance, i: u64) -> f64 {
+        match self.design_kind {
+            SamplingDesign::Random => t.stream.uniform(i, DRAW),
+            SamplingDesign::Lhs => latin_uniform(&t.stream, self.instances, i),
+        }
+    }
+}
+
+/// The integration settings of `study` in `scenario`.
+fn integration(scenario: &Scenario, study: &StudySection) -> Integration {
+    let dt = scenario.run().dt;
+    let step = |t: f64| (t / dt).round() as i64;
+    Integration {
+        dt,
+        start: scenario.run().start,
+        window: Window::new(step(study.t_from), step(study.t_to), dt),
+        max_compression: study.max_compression_m,
+    }
+}
+
+/// One toleranced parameter.
+#[derive(Debug, Clone)]
+struct Tolerance {
+    path: String,
+    column: String,
+    distribution: Distribution,
+    stream: Stream,
+}
+
+impl Tolerance {
+    fn new(seed: u64, nominal: &Design, path: &str, spec: &DistSpec) -> Tolerance {
+        let value = nominal.clone().real_parameter_mut(path).copied();
+        Tolerance {
+            path: path.to_string(),
+            column: scalar_column(path).expect("validated: tolerance keys are real parameters"),
+            distribution: spec
+                .distribution(value)
+                .expect("validated: the tolerance is a distribution"),
+            stream: Stream::new(seed, &format!("tol/{path}")),
+        }
+    }
+
+    /// Sets the parameter in `design` to the value at uniform `u` and returns it.
+    fn apply(&self, design: &mut Design, u: f64) -> f64 {
+        let x = self.distribution.quantile(u);
+        *design
+            .real_parameter_mut(&self.path)
+            .expect("validated: tolerance keys are set real parameters") = x;
+        x
+    }
+}
+
+/// How `[study.errors]` draws one field of a tooth record from a uniform.
+#[derive(Debug, Clone, Copy)]
+enum FieldRule {
+    /// The scenario's value stays.
+    Keep,
+    /// `F⁻¹(u)`.
+    Quantile(Distribution),
+    /// `|F⁻¹(u)|`.
+    Magnitude(Distribution),
+}
+
+impl FieldRule {
+    fn apply(&self, slot: &mut f64, stream: &Stream, i: u64) {
+        match self {
+            FieldRule::Keep => {}
+            FieldRule::Quantile(d) => *slot = d.quantile(stream.uniform(i, DRAW)),
+            FieldRule::Magnitude(d) => *slot = d.quantile(stream.uniform(i, DRAW)).abs(),
+        }
+    }
+}
+
+/// The rules of one gear's record fields: pitch deviation, form deviation, phase.
+#[derive(Debug, Clone, Copy)]
+struct ErrorRules {
+    pitch: FieldRule,
+    form: FieldRule,
+    phase: FieldRule,
+}
+
+impl ErrorRules {
+    /// The rules for a gear of `z` teeth and module `module` (m).
+    fn new(e: &StudyErrors, nominal: &Design, module: f64, z: u32) -> ErrorRules {
+        match e.grade {
+            Some(grade) => ErrorRules {
+                pitch: FieldRule::Quantile(centred_normal(iso_pitch_tolerance(grade, module, z) / (3.0 * SQRT_2))),
+                form: FieldRule::Magnitude(centred_normal(iso_form_tolerance(grade, module) / 6.0)),
+                phase: FieldRule::Quantile(Distribution::Uniform {
+                    min: 0.0,
+                    max: 2.0 * PI,
+                }),
+            },
+            None => ErrorRules {
+                pitch: explicit_rule(e.f_pt.as_ref(), nominal.errors.f_pt),
+                form: explicit_rule(e.f_fa.as_ref(), nominal.errors.f_fa),
+                phase: explicit_rule(e.phi.as_ref(), nominal.errors.phi),
+            },
+        }
+    }
+}
+
+/// An explicit `[study.errors]` field: its distribution (default mean, median or mode: the
+/// scenario's `nominal`), or the scenario's value where it is not given.
+fn explicit_rule(spec: Option<&DistSpec>, nominal: f64) -> FieldRule {
+    match spec {
+        Some(spec) => FieldRule::Quantile(
+            spec.distribution(Some(nominal))
+                .expect("validated: [study.errors] distributions"),
+        ),
+        None => FieldRule::Keep,
+    }
+}
+
+/// N(0, sd²).
+fn centred_normal(sd: f64) -> Distribution {
+    Distribution::Normal {
+        mean: 0.0,
+        sd,
+        min: None,
+        max: None,
+    }
+}
+
+/// `√2^(A−5)`, the ISO 1328-1 class step factor.
+fn iso_class_factor(grade: u32) -> f64 {
+    libm::pow(2.0, (f64::from(grade) - 5.0) / 2.0)
+}
+
+/// ISO 1328-1:2013 single pitch tolerance `fpT = (0.001·d + 0.4·m + 5)·√2^(A−5)` µm (d = m·z,
+/// m in mm; unrounded), in m, for module `module` (m) and `z` teeth.
+fn iso_pitch_tolerance(grade: u32, module: f64, z: u32) -> f64 {
+    let m = module * 1e3;
+    let d = m * f64::from(z);
+    (0.001 * d + 0.4 * m + 5.0) * iso_class_factor(grade) * 1e-6
+}
+
+/// ISO 1328-1:2013 profile form tolerance `ffαT = (0.55·m + 5)·√2^(A−5)` µm (m in mm;
+/// unrounded), in m, for module `module` (m).
+fn iso_form_tolerance(grade: u32, module: f64) -> f64 {
+    (0.55 * module * 1e3 + 5.0) * iso_class_factor(grade) * 1e-6
+}
+
+/// One gear's rules and the streams of its teeth, `F` fields per tooth.
+#[derive(Debug, Clone)]
+struct GearDraws<const F: usize> {
+    rules: [FieldRule; F],
+    /// `streams[t][f]`: field f of tooth t.
+    streams: Vec<[Stream; F]>,
+}
+
+impl<const F: usize> GearDraws<F> {
+    /// The streams `teeth/<gear>/<t>/<field>` of `z` teeth.
+    fn new(seed: u64, gear: &str, fields: [&str; F], rules: [FieldRule; F], z: u32) -> Self {
+        let streams = (0..z)
+            .map(|t| fields.map(|field| Stream::new(seed, &format!("teeth/{gear}/{t}/{field}"))))
+            .collect();
+        GearDraws { rules, streams }
+    }
+
+    /// Draws instance `i`'s fields into `records`, whose fields `slots` lists in rule order.
+    fn apply<R>(&self, records: &mut [R], i: u64, slots: impl Fn(&mut R) -> [&mut f64; F]) {
+        for (record, streams) in records.iter_mut().zip(&self.streams) {
+            for ((slot, rule), stream) in slots(record).into_iter().zip(&self.rules).zip(streams) {
+                rule.apply(slot, stream, i);
+            }
+        }
+    }
+}
+
+/// The draws of every tooth record under `[study.errors]`.
+#[derive(Debug, Clone)]
+struct ToothDraws {
+    sun: GearDraws<3>,
+    ring: GearDraws<3>,
+    /// Planets 1 … N.
+    planets: Vec<GearDraws<5>>,
+}
+
+/// The stream path fields of a sun or ring tooth.
+const GEAR_FIELDS: [&str; 3] = ["f_pt", "f_fa", "phi"];
+/// The stream path fields of a planet tooth.
+const PLANET_FIELDS: [&str; 5] = ["f_pt", "f_fa_sun", "phi_sun", "f_fa_ring", "phi_ring"];
+
+impl ToothDraws {
+    fn new(seed: u64, nominal: &Design, e: &StudyErrors) -> ToothDraws {
+        let g = &nominal.planetary;
+        let rules = |z| ErrorRules::new(e, nominal, g.module, z);
+        let gear = |name: &str, z: u32| {
+            let r = rules(z);
+            GearDraws::new(seed, name, GEAR_FIELDS, [r.pitch, r.form, r.phase], z)
+        };
+        let p = rules(g.zp);
+        let planet_rules = [p.pitch, p.form, p.phase, p.form, p.phase];
+        ToothDraws {
+            sun: gear("sun", g.zs),
+            ring: gear("ring", g.zr),
+            planets: (1..=g.n)
+                .map(|n| GearDraws::new(seed, &format!("planet{n}"), PLANET_FIELDS, planet_rules, g.zp))
+                .collect(),
+        }
+    }
+
+    /// Draws instance `i`'s tooth records over the scenario's.
+    fn apply(&self, records: &mut ToothRecords, i: u64) {
+        self.sun.apply(&mut records.sun, i, gear_slots);
+        self.ring.apply(&mut records.ring, i, gear_slots);
+        for (draws, teeth) in self.planets.iter().zip(&mut records.planets) {
+            draws.apply(teeth, i, planet_slots);
+        }
+    }
+}
+
+/// A sun or ring record's fields in the order of [`GEAR_FIELDS`].
+fn gear_slots(r: &mut ToothRecord) -> [&mut f64; 3] {
+    [&mut r.f_pt, &mut r.f_fa, &mut r.phi]
+}
+
+/// A planet record's fields in the order of [`PLANET_FIELDS`].
+fn planet_slots(r: &mut PlanetToothRecord) -> [&mut f64; 5] {
+    [
+        &mut r.f_pt,
+        &mut r.f_fa_sun,
+        &mut r.phi_sun,
+        &mut r.f_fa_ring,
+        &mut r.phi_ring,
+    ]
+}
+
+/// The seam's hard inclusions: a Poisson process over `[t_from, t_to)`.
+#[derive(Debug, Clone)]
+struct InclusionDraws {
+    seed: u64,
+    t_from: f64,
+    t_to: f64,
+    /// λ·T, the mean count.
+    mean: f64,
+    cap: u64,
+    count: Stream,
+    amplitude: Distribution,
+    width: Distribution,
+    /// Rise time as a fraction of the width.
+    tau: Distribution,
+}
+
+impl InclusionDraws {
+    fn new(study: &StudySection, inc: &StudyInclusions) -> InclusionDraws {
+        let mean = inc.rate * (study.t_to - study.t_from);
+        let dist = |spec: &DistSpec| {
+            spec.distribution(None)
+                .expect("validated: [study.inclusions] distributions")
+        };
+        InclusionDraws {
+            seed: study.seed,
+            t_from: study.t_from,
+            t_to: study.t_to,
+            mean,
+            cap: inc.cap.unwrap_or_else(|| poisson::cap(mean)),
+            count: Stream::new(study.seed, "inclusions/count"),
+            amplitude: dist(&inc.amplitude),
+            width: dist(&inc.width),
+            tau: dist(&inc.tau),
+        }
+    }
+
+    /// Instance `i`'s inclusion count, an error above the cap.
+    fn count(&self, i: u64) -> Result<u64, PlanError> {
+        let count = poisson::count(self.mean, self.count.uniform(i, DRAW));
+        if count > self.cap {
+            return Err(PlanError::InclusionCap {
+                instance: i,
+                count,
+                cap: self.cap,
+                mean: self.mean,
+            });
+        }
+        Ok(count)
+    }
+
+    /// Instance `i`'s inclusions, sorted by start time.
+    fn draw(&self, i: u64) -> Result<Vec<PulseDesign>, PlanError> {
+        let mut pulses: Vec<PulseDesign> = (0..self.count(i)?).map(|k| self.inclusion(i, k)).collect();
+        pulses.sort_by(|a, b| a.t.total_cmp(&b.t));
+        Ok(pulses)
+    }
+
+    /// Inclusion `k` of instance `i`.
+    fn inclusion(&self, i: u64, k: u64) -> PulseDesign {
+        let u = |field: &str| Stream::new(self.seed, &format!("inclusions/{k}/{field}")).uniform(i, DRAW);
+        let start = self.t_from + u("t") * (self.t_to - self.t_from);
+        let w = self.width.quantile(u("w"));
+        PulseDesign {
+            t: start.min(largest_below(self.t_to)),
+            w,
+            a: self.amplitude.quantile(u("a")),
+            tau: self.tau.quantile(u("tau")) * w,
+        }
+    }
+}
+
+/// The largest f64 below `x` (> 0): keeps a start time that rounds up to `t_to` inside
+/// `[t_from, t_to)`.
+fn largest_below(x: f64) -> f64 {
+    f64::from_bits(x.to_bits() - 1)
+}
