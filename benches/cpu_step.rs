@@ -74,17 +74,12 @@ const fn mesh_flops(eps: f64) -> f64 {
 }
 
 /// Flops of one right-hand-side evaluation (table in the file's documentation).
-const FLOPS_PER_EVAL: f64 = 10.0
-    + 42.0
-    + PLANETS as f64 * (18.0 + mesh_flops(EPS_SP) + mesh_flops(EPS_PR) + 4.0)
-    + 9.0
-    + 36.0
-    + 1.0;
+const FLOPS_PER_EVAL: f64 =
+    10.0 + 42.0 + PLANETS as f64 * (18.0 + mesh_flops(EPS_SP) + mesh_flops(EPS_PR) + 4.0) + 9.0 + 36.0 + 1.0;
 
 /// Flops of one RK4 step: four evaluations, the two step fractions, three stage axpys, the
 /// final combination, and the fixed-point phase advance.
-const FLOPS_PER_STEP: f64 =
-    4.0 * FLOPS_PER_EVAL + 2.0 + 3.0 * 2.0 * DIM + 5.0 * DIM + (DIM - 1.0) + 2.0;
+const FLOPS_PER_STEP: f64 = 4.0 * FLOPS_PER_EVAL + 2.0 + 3.0 * 2.0 * DIM + 5.0 * DIM + (DIM - 1.0) + 2.0;
 
 /// Benchmarks `STEPS` steps of one instance in precision `T`, from `initial`; every iteration
 /// starts afresh from the same state, so all iterations do the same work (the one extra

@@ -36,10 +36,7 @@ fn type7_quantiles_match_numpy_by_hand() {
     ];
     for (p, want) in cases {
         let got = quantile_sorted(&x, p);
-        assert!(
-            (got - want).abs() < 1e-12,
-            "q({p}) = {got}, numpy gives {want}"
-        );
+        assert!((got - want).abs() < 1e-12, "q({p}) = {got}, numpy gives {want}");
     }
     assert_eq!(quantile_sorted(&[42.0], 0.37), 42.0);
     assert_eq!(quantile_sorted(&[-1.0, 1.0], 0.5), 0.0);
@@ -67,11 +64,7 @@ fn summary_of_a_small_sample() {
     assert_eq!(s.q50, 4.5);
     assert!((s.q90 - (7.0 + 0.3 * 2.0)).abs() < 1e-12, "q90 {}", s.q90);
     assert!((s.q99 - (7.0 + 0.93 * 2.0)).abs() < 1e-12, "q99 {}", s.q99);
-    assert!(
-        (s.q999 - (7.0 + 0.993 * 2.0)).abs() < 1e-12,
-        "q999 {}",
-        s.q999
-    );
+    assert!((s.q999 - (7.0 + 0.993 * 2.0)).abs() < 1e-12, "q999 {}", s.q999);
     // t(0.975, 7) = 2.364624251592785 (mpmath).
     let half = 2.364624251592785 * (32.0f64 / 7.0).sqrt() / 8f64.sqrt();
     assert_rel(s.mean_lo95, 5.0 - half, 1e-14, "lower mean bound");
@@ -103,17 +96,12 @@ fn summary_of_degenerate_samples() {
     );
     assert!(one.sd.is_nan() && one.mean_lo95.is_nan());
     let constant = Summary::of(&[2.0; 10]);
-    assert_eq!(
-        (constant.sd, constant.mean_lo95, constant.mean_hi95),
-        (0.0, 2.0, 2.0)
-    );
+    assert_eq!((constant.sd, constant.mean_lo95, constant.mean_hi95), (0.0, 2.0, 2.0));
 }
 
 #[test]
 fn summary_is_independent_of_nothing_but_the_values_and_their_order() {
-    let values: Vec<f64> = (0..10_000)
-        .map(|i| ((i * 7919) % 10_007) as f64 * 0.1)
-        .collect();
+    let values: Vec<f64> = (0..10_000).map(|i| ((i * 7919) % 10_007) as f64 * 0.1).collect();
     assert_eq!(Summary::of(&values), Summary::of(&values.clone()));
 }
 
@@ -142,12 +130,7 @@ fn student_t_quantiles_to_full_precision() {
         (0.6, 3.0, 0.27667066233268985),
     ];
     for (p, df, want) in cases {
-        assert_rel(
-            student_t_quantile(p, df),
-            want,
-            5e-15,
-            &format!("t({p}, {df})"),
-        );
+        assert_rel(student_t_quantile(p, df), want, 5e-15, &format!("t({p}, {df})"));
     }
     // The normal limit (t - z ≈ (z³ + z)/(4ν) = 1.2e-15·z at ν = 10¹⁵).
     assert_rel(
@@ -181,20 +164,10 @@ fn student_t_quantile_is_symmetric_and_continuous() {
 #[test]
 fn incomplete_beta_known_values() {
     // I_x(2, 3) = P(Bin(4, x) ≥ 2) = 1 - (1-x)⁴ - 4x(1-x)³ = 0.5248 at x = 0.4.
-    assert_rel(
-        regularized_beta(2.0, 3.0, 0.4),
-        0.5248,
-        1e-15,
-        "I_0.4(2, 3)",
-    );
+    assert_rel(regularized_beta(2.0, 3.0, 0.4), 0.5248, 1e-15, "I_0.4(2, 3)");
     // I_x(½, ½) = (2/π) asin √x.
     let arcsine = 2.0 / std::f64::consts::PI * 0.3f64.sqrt().asin();
-    assert_rel(
-        regularized_beta(0.5, 0.5, 0.3),
-        arcsine,
-        1e-15,
-        "I_0.3(½, ½)",
-    );
+    assert_rel(regularized_beta(0.5, 0.5, 0.3), arcsine, 1e-15, "I_0.3(½, ½)");
     // mpmath, 50 digits, at the f64 arguments.
     assert_rel(
         regularized_beta(100.0, 200.0, 0.3),
@@ -202,27 +175,12 @@ fn incomplete_beta_known_values() {
         1e-14,
         "I(100, 200)",
     );
-    assert_rel(
-        regularized_beta(50.0, 0.5, 0.99),
-        0.3173043978741974,
-        1e-15,
-        "I(50, ½)",
-    );
+    assert_rel(regularized_beta(50.0, 0.5, 0.99), 0.3173043978741974, 1e-15, "I(50, ½)");
     assert_eq!(regularized_beta(2.0, 3.0, 0.0), 0.0);
     assert_eq!(regularized_beta(2.0, 3.0, 1.0), 1.0);
-    assert_rel(
-        ln_beta(0.5, 0.5),
-        std::f64::consts::PI.ln(),
-        1e-15,
-        "ln B(½, ½)",
-    );
+    assert_rel(ln_beta(0.5, 0.5), std::f64::consts::PI.ln(), 1e-15, "ln B(½, ½)");
     // mpmath, 50 digits: Stirling's series with the large terms cancelled analytically.
-    assert_rel(
-        ln_beta(1e6, 2e6),
-        -1909548.290968533,
-        1e-15,
-        "ln B(1e6, 2e6)",
-    );
+    assert_rel(ln_beta(1e6, 2e6), -1909548.290968533, 1e-15, "ln B(1e6, 2e6)");
     assert_rel(ln_beta(0.5, 5e8), -9.442694385018533, 1e-15, "ln B(½, 5e8)");
 }
 
@@ -238,12 +196,7 @@ fn inverse_incomplete_beta_round_trips() {
     ] {
         for p in [1e-12, 0.025, 0.3, 0.5, 0.9, 0.975] {
             let x = inverse_regularized_beta(a, b, p);
-            assert_rel(
-                regularized_beta(a, b, x),
-                p,
-                1e-11,
-                &format!("I(I⁻¹({p}; {a}, {b}))"),
-            );
+            assert_rel(regularized_beta(a, b, x), p, 1e-11, &format!("I(I⁻¹({p}; {a}, {b}))"));
             // I_x(a, b) = 1 - I_{1-x}(b, a), where 1 - p is accurate enough to tell.
             if p >= 0.025 {
                 let mirror = 1.0 - inverse_regularized_beta(b, a, 1.0 - p);
@@ -251,12 +204,7 @@ fn inverse_incomplete_beta_round_trips() {
             }
         }
     }
-    assert_rel(
-        inverse_regularized_beta(1.0, 1.0, 0.25),
-        0.25,
-        1e-15,
-        "uniform",
-    );
+    assert_rel(inverse_regularized_beta(1.0, 1.0, 0.25), 0.25, 1e-15, "uniform");
 }
 
 #[test]
@@ -295,12 +243,7 @@ fn clopper_pearson_edges() {
     let (lo, hi) = clopper_pearson(0, 20, 0.95);
     assert_eq!(lo, 0.0);
     // k = 0: upper = 1 - (α/2)^(1/n).
-    assert_rel(
-        hi,
-        1.0 - 0.025f64.powf(1.0 / 20.0),
-        1e-13,
-        "upper for k = 0",
-    );
+    assert_rel(hi, 1.0 - 0.025f64.powf(1.0 / 20.0), 1e-13, "upper for k = 0");
     let (lo, hi) = clopper_pearson(20, 20, 0.95);
     assert_eq!(hi, 1.0);
     assert_rel(lo, 0.025f64.powf(1.0 / 20.0), 1e-13, "lower for k = n");

@@ -589,7 +589,7 @@ fn a_normal_sd_must_be_positive() {
         &[
             "study.tolerances.\"motor.u\" = ",
             "sd = -1",
-            "normal sd = -1; allowed: sd > 0",
+            "normal sd = -1; allowed: sd ≥ 0",
         ],
     );
 }
@@ -600,7 +600,7 @@ fn a_normal_rel_sd_must_be_positive() {
         &tolerance("motor.u", "{ dist = \"normal\", rel_sd = -0.1, min = 500.0 }"),
         &[
             "study.tolerances.\"motor.u\"",
-            "normal rel_sd = -0.1; allowed: a finite rel_sd > 0",
+            "normal rel_sd = -0.1; allowed: a finite rel_sd ≥ 0",
         ],
     );
 }

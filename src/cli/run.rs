@@ -1,12 +1,16 @@
 //! `drumdrive run SCENARIO --out DIR`.
 
 use super::progress::steps_bar;
+use super::study;
 use crate::model::initial::initial_state;
 use crate::output::parquet::{write_table, Column, Table};
 use crate::output::timeseries::TimeSeries;
 use crate::run::{default_window, run_case, Case, Fate, DEFAULT_MAX_COMPRESSION};
 use crate::scenario::Scenario;
-use crate::stats::instance::{Extreme, InstanceStats};
+use crate::stats::instance::{Extreme, StatRecord, Window};
+use crate::study::outcome::integrate_instance;
+use crate::study::plan::StudyPlan;
+use crate::study::rows::{self, Row};
 use anyhow::Context;
 use std::path::Path;
 
@@ -37,8 +41,45 @@ pub fn run(path: &Path, out: &Path, force: bool) -> anyhow::Result<()> {
     }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     write_table(&target, table(&output.series), &metadata(&scenario), force)?;
-    print_summary(&output.stats, params.dt);
+    print_summary(&output.stats.finish(), output.stats.window, params.dt);
     println!("wrote {} ({} rows)", target.display(), output.series.len());
+    Ok(())
+}
+
+/// `drumdrive run SCENARIO --study-instance K`: instance K of the study exactly, with its time
+/// series and `run_stats.parquet` (its study row, bit-equal on the CPU).
+pub fn run_study_instance(path: &Path, out: &Path, force: bool, k: u64, instances: Option<u64>) -> anyhow::Result<()> {
+    let scenario = study::resolved_scenario(path, instances)?;
+    let plan = StudyPlan::new(&scenario)?;
+    if k >= plan.instances() {
+        anyhow::bail!(
+            "--study-instance {k}: the study has instances 0…{}",
+            plan.instances() - 1
+        );
+    }
+    let how = plan.integration();
+    let inputs = plan.inputs(k)?;
+    let (series_path, stats_path) = (out.join("timeseries.parquet"), out.join("run_stats.parquet"));
+    for p in [&series_path, &stats_path] {
+        if p.exists() && !force {
+            anyhow::bail!("{} exists; pass --force to replace it", p.display());
+        }
+    }
+    let (result, output) = integrate_instance::<f64>(&inputs, &how, Some(scenario.run().record_every))?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let meta = study::provenance(&scenario).metadata(&format!("instance {k}"));
+    if let Some(output) = &output {
+        write_table(&series_path, table(&output.series), &meta, force)?;
+        print_summary(&output.stats.finish(), output.stats.window, scenario.run().dt);
+    }
+    let row = Row { inputs, result };
+    write_table(
+        &stats_path,
+        rows::table(std::slice::from_ref(&row), plan.scalar_columns()),
+        &meta,
+        force,
+    )?;
+    println!("instance {k}: {:?}; wrote {}", row.result.fate, stats_path.display());
     Ok(())
 }
 
@@ -50,6 +91,7 @@ pub fn metadata(scenario: &Scenario) -> Vec<(String, String)> {
         ("drumdrive.backend".into(), "cpu".into()),
         ("drumdrive.precision".into(), "f64".into()),
         ("drumdrive.dt_s".into(), format!("{:e}", scenario.run().dt)),
+        ("drumdrive.git_commit".into(), env!("DRUMDRIVE_GIT_COMMIT").to_string()),
     ]
 }
 
@@ -62,10 +104,9 @@ fn table(series: &TimeSeries) -> Table {
 }
 
 /// The short table: steady values before the first pulse, drops and peaks with their times.
-fn print_summary(s: &InstanceStats, dt: f64) {
+fn print_summary(s: &StatRecord, w: Window, dt: f64) {
     let time = |e: Option<Extreme>| e.map_or("-".to_string(), |e| format!("{:.6}", e.step as f64 * dt));
     let value = |e: Option<Extreme>| e.map_or("-".to_string(), |e| format!("{:.3}", e.value));
-    let w = s.window;
     println!(
         "window {:.6}–{:.6} s; steady reference {:.6}–{:.6} s",
         w.n_from as f64 * dt,
@@ -73,7 +114,7 @@ fn print_summary(s: &InstanceStats, dt: f64) {
         w.n_pre as f64 * dt,
         w.n_from as f64 * dt
     );
-    if let Some(st) = s.steady() {
+    if let Some(st) = s.steady {
         println!("steady before the window:");
         println!(
             "  motor speed        {:>14.4} rad/s ({:.2} rpm)",
@@ -100,10 +141,10 @@ fn print_summary(s: &InstanceStats, dt: f64) {
     let row = |name: &str, e: Option<Extreme>| println!("{:<22} {:>16} {:>12}", name, value(e), time(e));
     row("min motor speed", s.min_motor_speed);
     row("min drum speed", s.min_drum_speed);
-    if let Some(d) = s.motor_speed_drop() {
+    if let Some(d) = s.motor_speed_drop {
         println!("{:<22} {:>16.4} rad/s", "motor speed drop", d);
     }
-    if let Some(d) = s.drum_speed_drop() {
+    if let Some(d) = s.drum_speed_drop {
         println!("{:<22} {:>16.5} rad/s", "drum speed drop", d);
     }
     row("peak sun–planet force", s.peak_sp);
@@ -114,7 +155,7 @@ fn print_summary(s: &InstanceStats, dt: f64) {
         row("peak stator current", s.peak_current_amp);
         row("peak isd", s.peak_isd);
     }
-    match s.motor_recovery_steps() {
+    match s.motor_recovery_steps {
         Some(k) => println!("{:<22} {:>16.6} s", "motor recovery", k as f64 * dt),
         None => println!("{:<22} {:>16}", "motor recovery", "not within the window"),
     }

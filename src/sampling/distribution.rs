@@ -38,6 +38,7 @@ impl Distribution {
     /// cancellation; results always lie in [min, max].
     pub fn quantile(&self, u: f64) -> f64 {
         match *self {
+            Distribution::Normal { mean, sd, .. } if sd == 0.0 => mean,
             Distribution::Normal { mean, sd, min, max } => {
                 let (a, b) = standard_bounds(mean, sd, min, max);
                 mean + sd * truncated_standard_quantile(a, b, u)
@@ -51,6 +52,13 @@ impl Distribution {
     /// The CDF F(x) = P(X ≤ x).
     pub fn cdf(&self, x: f64) -> f64 {
         match *self {
+            Distribution::Normal { mean, sd, .. } if sd == 0.0 => {
+                if x < mean {
+                    0.0
+                } else {
+                    1.0
+                }
+            }
             Distribution::Normal { mean, sd, min, max } => {
                 let (a, b) = standard_bounds(mean, sd, min, max);
                 truncated_standard_cdf(a, b, (x - mean) / sd)
@@ -70,6 +78,7 @@ impl Distribution {
     /// The mean E(X) (of the truncated distribution where truncated).
     pub fn mean(&self) -> f64 {
         match *self {
+            Distribution::Normal { mean, sd, .. } if sd == 0.0 => mean,
             Distribution::Normal { mean, sd, min, max } => {
                 let (a, b) = standard_bounds(mean, sd, min, max);
                 mean + sd * truncated_standard_moments(a, b).0
@@ -86,6 +95,7 @@ impl Distribution {
     /// The variance Var(X) (of the truncated distribution where truncated).
     pub fn variance(&self) -> f64 {
         match *self {
+            Distribution::Normal { sd, .. } if sd == 0.0 => 0.0,
             Distribution::Normal { mean, sd, min, max } => {
                 let (a, b) = standard_bounds(mean, sd, min, max);
                 sd * sd * truncated_standard_moments(a, b).1
@@ -105,13 +115,9 @@ impl Distribution {
     /// The smallest and largest values the distribution can take (±∞ where unbounded).
     pub fn support(&self) -> (f64, f64) {
         match *self {
-            Distribution::Normal { min, max, .. } => (
-                min.unwrap_or(f64::NEG_INFINITY),
-                max.unwrap_or(f64::INFINITY),
-            ),
-            Distribution::Uniform { min, max } | Distribution::Triangular { min, max, .. } => {
-                (min, max)
-            }
+            Distribution::Normal { mean, sd, .. } if sd == 0.0 => (mean, mean),
+            Distribution::Normal { min, max, .. } => (min.unwrap_or(f64::NEG_INFINITY), max.unwrap_or(f64::INFINITY)),
+            Distribution::Uniform { min, max } | Distribution::Triangular { min, max, .. } => (min, max),
             Distribution::LogNormal { .. } => (0.0, f64::INFINITY),
         }
     }
@@ -119,7 +125,7 @@ impl Distribution {
     /// Checks the parameters of the distribution of `field`, and that it cannot take values
     /// below `physical_min` (pass `f64::NEG_INFINITY` where there is none).
     ///
-    /// Errors name the field, the offending value and what is allowed: sd ≤ 0, gsd ≤ 1,
+    /// Errors name the field, the offending value and what is allowed: sd < 0, gsd ≤ 1,
     /// median ≤ 0, min ≥ max, normal bounds that exclude the mean, a mode outside [min, max],
     /// non-finite parameters, and a support reaching below `physical_min` (e.g. an untruncated
     /// normal for a positive quantity).
@@ -213,10 +219,11 @@ fn check_ordered(kind: &str, min: f64, max: f64) -> Result<(), String> {
     })
 }
 
-/// sd > 0, finite values, min < max, and bounds that contain the mean.
+/// sd ≥ 0 (sd = 0 is the point mass at the mean: a study without spread), finite values,
+/// min < max, and bounds that contain the mean.
 fn check_normal(mean: f64, sd: f64, min: Option<f64>, max: Option<f64>) -> Result<(), String> {
     check_finite("normal", &[("mean", mean), ("sd", sd)])?;
-    require(sd > 0.0, || format!("normal sd = {sd}; allowed: sd > 0"))?;
+    require(sd >= 0.0, || format!("normal sd = {sd}; allowed: sd ≥ 0"))?;
     if let Some(min) = min {
         check_finite("normal", &[("min", min)])?;
         require(min <= mean, || {

@@ -232,12 +232,13 @@ impl DistSpec {
     }
 }
 
-/// A normal's sd from exactly one of `sd` and `rel_sd > 0` (`sd = rel_sd·|mean|`).
+/// A normal's sd from exactly one of `sd` and `rel_sd ≥ 0` (`sd = rel_sd·|mean|`; 0 is no
+/// spread).
 fn normal_sd(mean: f64, sd: Option<f64>, rel_sd: Option<f64>) -> Result<f64, String> {
     match (sd, rel_sd) {
         (Some(sd), None) => Ok(sd),
-        (None, Some(rel)) if rel > 0.0 && rel.is_finite() => Ok(rel * mean.abs()),
-        (None, Some(rel)) => Err(format!("normal rel_sd = {rel}; allowed: a finite rel_sd > 0")),
+        (None, Some(rel)) if rel >= 0.0 && rel.is_finite() => Ok(rel * mean.abs()),
+        (None, Some(rel)) => Err(format!("normal rel_sd = {rel}; allowed: a finite rel_sd ≥ 0")),
         (Some(sd), Some(rel)) => Err(format!(
             "normal with both sd = {sd} and rel_sd = {rel}; allowed: exactly one of them"
         )),

@@ -46,9 +46,7 @@ fn stirling_correction(x: f64) -> f64 {
 /// ln Γ(q) - ln Γ(q + p) for q ≥ 10, without the cancellation of the two logarithms:
 /// -p ln q - (q + p - ½) ln(1 + p/q) + p + ω(q) - ω(q + p).
 fn ln_gamma_ratio(q: f64, p: f64) -> f64 {
-    -p * log(q) - (q + p - 0.5) * log1p(p / q)
-        + p
-        + (stirling_correction(q) - stirling_correction(q + p))
+    -p * log(q) - (q + p - 0.5) * log1p(p / q) + p + (stirling_correction(q) - stirling_correction(q + p))
 }
 
 /// ln B(a, b) = ln Γ(a) + ln Γ(b) - ln Γ(a + b) for a, b > 0.

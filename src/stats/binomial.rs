@@ -85,10 +85,7 @@ fn first_true(n: u64, holds: impl Fn(u64) -> bool) -> Option<u64> {
 /// 0 < p < 1 and 0 < confidence < 1.
 pub fn quantile_interval(n: u64, p: f64, confidence: f64) -> (Option<u64>, Option<u64>) {
     assert!(n >= 1, "quantile_interval: n = 0; allowed: n ≥ 1");
-    assert!(
-        p > 0.0 && p < 1.0,
-        "quantile_interval: p = {p}; allowed: 0 < p < 1"
-    );
+    assert!(p > 0.0 && p < 1.0, "quantile_interval: p = {p}; allowed: 0 < p < 1");
     let tail = half_alpha(confidence);
     // l - 1 is the last j with P(B ≤ j) ≤ α/2, so l is the first j with P(B ≤ j) > α/2.
     let lower = first_true(n, |j| binomial_cdf(j, n, p) > tail).unwrap_or(n);

@@ -10,10 +10,7 @@
 /// x_{j+1} - (x_{j+1} - x_j)(1 - t). Panics if `sorted` is empty or p is outside [0, 1].
 pub fn quantile_sorted(sorted: &[f64], p: f64) -> f64 {
     assert!(!sorted.is_empty(), "quantile of an empty sample");
-    assert!(
-        (0.0..=1.0).contains(&p),
-        "quantile p = {p}; allowed: 0 ≤ p ≤ 1"
-    );
+    assert!((0.0..=1.0).contains(&p), "quantile p = {p}; allowed: 0 ≤ p ≤ 1");
     let h = (sorted.len() - 1) as f64 * p;
     let j = h.floor();
     let below = j as usize;

@@ -27,7 +27,10 @@ impl Shard {
     pub fn parse(text: &str) -> Result<Shard, String> {
         let bad = || format!("--shard {text}: expected K/N with integers 0 ≤ K < N");
         let (k, n) = text.split_once('/').ok_or_else(bad)?;
-        let (k, n): (u64, u64) = (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        let (k, n): (u64, u64) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
         if n == 0 || k >= n {
             return Err(bad());
         }
@@ -80,7 +83,10 @@ pub fn run_study(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(exec.threads)
         .build()
-        .map_err(|e| StudyError::Threads { threads: exec.threads, message: e.to_string() })?;
+        .map_err(|e| StudyError::Threads {
+            threads: exec.threads,
+            message: e.to_string(),
+        })?;
     let indices: Vec<u64> = exec.shard.instances(plan.instances()).collect();
     let mut done = 0;
     for chunk in indices.chunks(exec.chunk.max(1)) {

@@ -4,4 +4,7 @@ pub mod engine;
 pub mod inputs;
 pub mod outcome;
 pub mod plan;
+pub mod provenance;
 pub mod rows;
+pub mod summary;
+pub mod validate;

@@ -34,6 +34,13 @@ pub struct InstanceResult {
     pub dt: f64,
 }
 
+impl InstanceResult {
+    /// The kind of fate, without the divergence step (backends may diverge a step apart).
+    pub fn fate_kind(&self) -> std::mem::Discriminant<InstanceFate> {
+        std::mem::discriminant(&self.fate)
+    }
+}
+
 /// How every instance of a study is integrated.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Integration {

@@ -41,9 +41,15 @@ pub struct Row {
 /// `in_err_<gear>_<field>`; `in_n_pulses` and the inclusion lists; then the statistics.
 pub fn table(rows: &[Row], scalar_columns: &[String]) -> Table {
     let mut t = Table::new();
-    t.push("instance", Column::I64(rows.iter().map(|r| r.inputs.instance as i64).collect()));
+    t.push(
+        "instance",
+        Column::I64(rows.iter().map(|r| r.inputs.instance as i64).collect()),
+    );
     for (k, name) in scalar_columns.iter().enumerate() {
-        t.push(name.clone(), Column::F64(rows.iter().map(|r| r.inputs.scalars[k]).collect()));
+        t.push(
+            name.clone(),
+            Column::F64(rows.iter().map(|r| r.inputs.scalars[k]).collect()),
+        );
     }
     push_tooth_errors(&mut t, rows);
     push_inclusions(&mut t, rows);
@@ -89,16 +95,32 @@ fn push_tooth_errors(t: &mut Table, rows: &[Row]) {
 /// `in_n_pulses` and the inclusions' `in_pulse_t_s`, `in_pulse_a`, `in_pulse_w_s`,
 /// `in_pulse_tau_s`.
 fn push_inclusions(t: &mut Table, rows: &[Row]) {
-    t.push("in_n_pulses", Column::I64(rows.iter().map(|r| r.inputs.inclusions.len() as i64).collect()));
-    t.push("in_pulse_t_s", list(rows, |i| i.inclusions.iter().map(|p| p.t).collect()));
+    t.push(
+        "in_n_pulses",
+        Column::I64(rows.iter().map(|r| r.inputs.inclusions.len() as i64).collect()),
+    );
+    t.push(
+        "in_pulse_t_s",
+        list(rows, |i| i.inclusions.iter().map(|p| p.t).collect()),
+    );
     t.push("in_pulse_a", list(rows, |i| i.inclusions.iter().map(|p| p.a).collect()));
-    t.push("in_pulse_w_s", list(rows, |i| i.inclusions.iter().map(|p| p.w).collect()));
-    t.push("in_pulse_tau_s", list(rows, |i| i.inclusions.iter().map(|p| p.tau).collect()));
+    t.push(
+        "in_pulse_w_s",
+        list(rows, |i| i.inclusions.iter().map(|p| p.w).collect()),
+    );
+    t.push(
+        "in_pulse_tau_s",
+        list(rows, |i| i.inclusions.iter().map(|p| p.tau).collect()),
+    );
 }
 
 /// A statistic of completed instances, null otherwise.
 fn stat(rows: &[Row], f: impl Fn(&StatRecord, &InstanceResult) -> Option<f64>) -> Column {
-    Column::OptF64(rows.iter().map(|r| r.result.stats.as_ref().and_then(|s| f(s, &r.result))).collect())
+    Column::OptF64(
+        rows.iter()
+            .map(|r| r.result.stats.as_ref().and_then(|s| f(s, &r.result)))
+            .collect(),
+    )
 }
 
 fn stat_i64(rows: &[Row], f: impl Fn(&StatRecord) -> Option<i64>) -> Column {
@@ -112,30 +134,62 @@ fn push_statistics(t: &mut Table, rows: &[Row]) {
     let time = |e: Option<Extreme>, r: &InstanceResult| e.map(|e| e.step as f64 * dt(r));
     let value = |e: Option<Extreme>| e.map(|e| e.value);
     t.push("peak_sp_force_n", stat(rows, |s, _| value(s.peak_sp)));
-    t.push("peak_sp_planet", stat_i64(rows, |s| s.peak_sp.map(|e| e.index as i64 + 1)));
+    t.push(
+        "peak_sp_planet",
+        stat_i64(rows, |s| s.peak_sp.map(|e| e.index as i64 + 1)),
+    );
     t.push("peak_sp_time_s", stat(rows, |s, r| time(s.peak_sp, r)));
     t.push("peak_pr_force_n", stat(rows, |s, _| value(s.peak_pr)));
-    t.push("peak_pr_planet", stat_i64(rows, |s| s.peak_pr.map(|e| e.index as i64 + 1)));
+    t.push(
+        "peak_pr_planet",
+        stat_i64(rows, |s| s.peak_pr.map(|e| e.index as i64 + 1)),
+    );
     t.push("peak_pr_time_s", stat(rows, |s, r| time(s.peak_pr, r)));
-    t.push("dyn_factor_sp", stat(rows, |s, r| value(s.peak_sp).map(|v| v / r.static_force)));
-    t.push("dyn_factor_pr", stat(rows, |s, r| value(s.peak_pr).map(|v| v / r.static_force)));
+    t.push(
+        "dyn_factor_sp",
+        stat(rows, |s, r| value(s.peak_sp).map(|v| v / r.static_force)),
+    );
+    t.push(
+        "dyn_factor_pr",
+        stat(rows, |s, r| value(s.peak_pr).map(|v| v / r.static_force)),
+    );
     t.push("min_motor_speed_rad_s", stat(rows, |s, _| value(s.min_motor_speed)));
     t.push("min_drum_speed_rad_s", stat(rows, |s, _| value(s.min_drum_speed)));
     t.push("motor_speed_drop_rad_s", stat(rows, |s, _| s.motor_speed_drop));
     t.push("drum_speed_drop_rad_s", stat(rows, |s, _| s.drum_speed_drop));
-    t.push("motor_recovery_time_s", stat(rows, |s, r| s.motor_recovery_steps.map(|k| k as f64 * dt(r))));
+    t.push(
+        "motor_recovery_time_s",
+        stat(rows, |s, r| s.motor_recovery_steps.map(|k| k as f64 * dt(r))),
+    );
     t.push(
         "motor_recovery_censored",
-        Column::Bool(rows.iter().map(|r| r.result.stats.as_ref().is_some_and(|s| s.recovery_censored)).collect()),
+        Column::Bool(
+            rows.iter()
+                .map(|r| r.result.stats.as_ref().is_some_and(|s| s.recovery_censored))
+                .collect(),
+        ),
     );
     t.push("peak_motor_torque_nm", stat(rows, |s, _| value(s.peak_motor_torque)));
     t.push("peak_sun_torque_nm", stat(rows, |s, _| value(s.peak_sun_torque)));
-    t.push("peak_stator_current_amp_a", stat(rows, |s, _| value(s.peak_current_amp)));
+    t.push(
+        "peak_stator_current_amp_a",
+        stat(rows, |s, _| value(s.peak_current_amp)),
+    );
     t.push("peak_isd_a", stat(rows, |s, _| value(s.peak_isd)));
     t.push("separations_sp", stat_i64(rows, |s| Some(s.separations_sp as i64)));
     t.push("separations_pr", stat_i64(rows, |s| Some(s.separations_pr as i64)));
-    t.push("stalled", Column::Bool(rows.iter().map(|r| r.result.stats.as_ref().is_some_and(|s| s.stall_step.is_some())).collect()));
-    t.push("stall_time_s", stat(rows, |s, r| s.stall_step.map(|k| k as f64 * dt(r))));
+    t.push(
+        "stalled",
+        Column::Bool(
+            rows.iter()
+                .map(|r| r.result.stats.as_ref().is_some_and(|s| s.stall_step.is_some()))
+                .collect(),
+        ),
+    );
+    t.push(
+        "stall_time_s",
+        stat(rows, |s, r| s.stall_step.map(|k| k as f64 * dt(r))),
+    );
     let diverged: Vec<Option<i64>> = rows
         .iter()
         .map(|r| match r.result.fate {
@@ -146,11 +200,20 @@ fn push_statistics(t: &mut Table, rows: &[Row]) {
     t.push("diverged", Column::Bool(diverged.iter().map(|d| d.is_some()).collect()));
     t.push(
         "diverged_time_s",
-        Column::OptF64(diverged.iter().zip(rows).map(|(d, r)| d.map(|k| k as f64 * r.result.dt)).collect()),
+        Column::OptF64(
+            diverged
+                .iter()
+                .zip(rows)
+                .map(|(d, r)| d.map(|k| k as f64 * r.result.dt))
+                .collect(),
+        ),
     );
     t.push(
         "no_steady_state",
-        Column::Bool(rows.iter().map(|r| r.result.fate == InstanceFate::NoSteadyState).collect()),
+        Column::Bool(
+            rows.iter()
+                .map(|r| r.result.fate == InstanceFate::NoSteadyState)
+                .collect(),
+        ),
     );
 }
-

@@ -1,0 +1,186 @@
+//! `drumdrive study SCENARIO --out DIR [--instances N] [--threads N] [--shard K/N] [--force]`
+//! and `drumdrive summarize DIR`.
+
+use crate::output::parquet::{read_column, write_table, TableWriter};
+use crate::scenario::Scenario;
+use crate::study::engine::{run_study, Execution, Shard};
+use crate::study::plan::StudyPlan;
+use crate::study::provenance::Provenance;
+use crate::study::summary::{exceedance_table, summary_table, Rows};
+use anyhow::{bail, Context};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Options of `drumdrive study`.
+pub struct StudyArgs<'a> {
+    pub scenario: &'a Path,
+    pub out: &'a Path,
+    pub instances: Option<u64>,
+    pub threads: Option<usize>,
+    pub shard: Shard,
+    pub chunk: usize,
+    pub force: bool,
+}
+
+/// The scenario with `--instances` applied.
+pub fn resolved_scenario(path: &Path, instances: Option<u64>) -> anyhow::Result<Scenario> {
+    let scenario = Scenario::from_path(path)?;
+    if scenario.study().is_none() {
+        bail!("scenario {} has no [study] section", path.display());
+    }
+    Ok(match instances {
+        Some(n) => scenario.with_instances(n)?,
+        None => scenario,
+    })
+}
+
+/// The study's provenance on the CPU reference.
+pub fn provenance(scenario: &Scenario) -> Provenance {
+    let study = scenario.study().expect("checked by resolved_scenario");
+    Provenance {
+        scenario: scenario.resolved_text(),
+        seed: study.seed,
+        design: study.design,
+        instances: study.instances,
+        dt: scenario.run().dt,
+        backend: "cpu".into(),
+        precision: "f64".into(),
+    }
+}
+
+pub fn study(args: &StudyArgs) -> anyhow::Result<()> {
+    let scenario = resolved_scenario(args.scenario, args.instances)?;
+    let plan = StudyPlan::new(&scenario)?;
+    let how = plan.integration();
+    let prov = provenance(&scenario);
+    let part = args.out.join("instances").join(args.shard.file_name());
+    if part.exists() && !args.force {
+        bail!("{} exists; pass --force to replace it", part.display());
+    }
+    std::fs::create_dir_all(part.parent().expect("has a parent"))
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let exec = Execution {
+        threads: args
+            .threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        chunk: args.chunk,
+        shard: args.shard,
+    };
+    let shard_text = format!("{}/{}", args.shard.k, args.shard.n);
+    let mut writer = TableWriter::create(&part, &prov.metadata(&shard_text), args.force)?;
+    let mine = args.shard.instances(plan.instances()).count() as u64;
+    let bar = instances_bar(mine, how.window.n_to as u64);
+    run_study(&plan, &how, &exec, &mut |t| Ok(writer.write(t)?), &mut |done| {
+        bar.set_position(done)
+    })?;
+    bar.finish_and_clear();
+    writer.finish()?;
+    println!("wrote {} ({mine} instances)", part.display());
+    if args.shard == Shard::ALL {
+        write_summaries(args.out, &[part], &scenario, &prov)?;
+    }
+    Ok(())
+}
+
+/// A bar over instances that also shows instance-steps per second.
+fn instances_bar(total: u64, steps_per_instance: u64) -> ProgressBar {
+    let bar = ProgressBar::new(total);
+    let start = Instant::now();
+    bar.set_style(
+        ProgressStyle::with_template("[{elapsed_precise}] {bar:40} {pos}/{len} instances, {msg}, eta {eta}")
+            .expect("valid template"),
+    );
+    let rate_bar = bar.clone();
+    bar.set_message("starting");
+    std::thread::spawn(move || {
+        while !rate_bar.is_finished() {
+            let rate = rate_bar.position() as f64 * steps_per_instance as f64 / start.elapsed().as_secs_f64();
+            rate_bar.set_message(format!("{:.3e} instance-steps/s", rate));
+            std::thread::sleep(std::time::Duration::from_millis(500));
+        }
+    });
+    bar
+}
+
+/// Writes `DIR/summary.parquet` and `DIR/exceedance.parquet` from `parts`.
+fn write_summaries(out: &Path, parts: &[PathBuf], scenario: &Scenario, prov: &Provenance) -> anyhow::Result<()> {
+    let rows = Rows::open(parts)?;
+    let meta = prov.metadata("all");
+    let thresholds = &scenario.study().expect("study scenario").threshold;
+    write_table(&out.join("summary.parquet"), summary_table(&rows)?, &meta, true)?;
+    write_table(
+        &out.join("exceedance.parquet"),
+        exceedance_table(&rows, thresholds)?,
+        &meta,
+        true,
+    )?;
+    println!(
+        "wrote {} and {}",
+        out.join("summary.parquet").display(),
+        out.join("exceedance.parquet").display()
+    );
+    Ok(())
+}
+
+/// `drumdrive summarize DIR`: checks that parts 0…N−1 are all present with one study id and
+/// writes the summaries, bit-equal to an unsharded run's.
+pub fn summarize(out: &Path) -> anyhow::Result<()> {
+    let dir = out.join("instances");
+    let mut found: Vec<(u64, u64, PathBuf)> = Vec::new();
+    for entry in std::fs::read_dir(&dir).with_context(|| format!("cannot read {}", dir.display()))? {
+        let path = entry?.path();
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default()
+            .to_string();
+        if let Some((k, n)) = parse_part_name(&name) {
+            found.push((k, n, path));
+        }
+    }
+    found.sort();
+    let Some(&(_, n, _)) = found.first() else {
+        bail!("no part-K-of-N.parquet files in {}", dir.display())
+    };
+    if let Some((_, other, p)) = found.iter().find(|(_, m, _)| *m != n) {
+        bail!(
+            "{} belongs to a split into {other} shards, the others to {n}",
+            p.display()
+        );
+    }
+    let present: Vec<u64> = found.iter().map(|(k, _, _)| *k).collect();
+    let missing: Vec<u64> = (0..n).filter(|k| !present.contains(k)).collect();
+    if !missing.is_empty() {
+        bail!("parts {missing:?} of {n} are missing in {}", dir.display());
+    }
+    let parts: Vec<PathBuf> = found.into_iter().map(|(_, _, p)| p).collect();
+    let metas: Vec<_> = parts
+        .iter()
+        .map(|p| read_column(p, "instance").map(|t| t.metadata().clone()))
+        .collect::<Result<_, _>>()?;
+    let id = |m: &std::collections::BTreeMap<String, String>| m.get("drumdrive.study_id").cloned().unwrap_or_default();
+    if let Some((p, m)) = parts.iter().zip(&metas).find(|(_, m)| id(m) != id(&metas[0])) {
+        bail!(
+            "{} has study id {} but part 0 has {}: the parts are not one study",
+            p.display(),
+            id(m),
+            id(&metas[0])
+        );
+    }
+    let text = metas[0]
+        .get("drumdrive.scenario")
+        .context("part 0 has no drumdrive.scenario metadata")?;
+    let scenario = Scenario::from_toml_str(text, "drumdrive.scenario of part 0")?;
+    let mut prov = provenance(&scenario);
+    prov.backend = metas[0].get("drumdrive.backend").cloned().unwrap_or(prov.backend);
+    prov.precision = metas[0].get("drumdrive.precision").cloned().unwrap_or(prov.precision);
+    write_summaries(out, &parts, &scenario, &prov)
+}
+
+/// `(K, N)` of `part-K-of-N.parquet`.
+fn parse_part_name(name: &str) -> Option<(u64, u64)> {
+    let rest = name.strip_prefix("part-")?.strip_suffix(".parquet")?;
+    let (k, n) = rest.split_once("-of-")?;
+    Some((k.parse().ok()?, n.parse().ok()?))
+}

@@ -1,0 +1,222 @@
+//! `summary.parquet` and `exceedance.parquet`, computed after integration by reading the
+//! instance rows back column by column (so a million-row study never sits in memory whole).
+//! Parts are put in instance order first, so a sharded study summarises bit-equal to an
+//! unsharded one.
+
+use super::rows::NUMERIC_STATISTICS;
+use crate::output::parquet::{read_column, Column, OutputError, Table};
+use crate::scenario::study::{Threshold, ThresholdOp};
+use crate::stats::binomial::clopper_pearson;
+use crate::stats::summary::Summary;
+use std::path::PathBuf;
+
+/// Boolean statistics a threshold may name (true counts as 1).
+pub const FLAG_STATISTICS: [&str; 3] = ["stalled", "diverged", "no_steady_state"];
+
+/// The rows of all parts, in instance order, read one column at a time.
+pub struct Rows {
+    parts: Vec<PathBuf>,
+    /// For each part, its row positions in the global instance order.
+    order: Vec<usize>,
+    len: usize,
+}
+
+impl Rows {
+    /// Reads the `instance` column of every part and orders the rows by it.
+    pub fn open(parts: &[PathBuf]) -> Result<Rows, OutputError> {
+        let mut ids: Vec<i64> = Vec::new();
+        for p in parts {
+            ids.extend(read_column(p, "instance")?.i64_column("instance")?);
+        }
+        let mut order: Vec<usize> = (0..ids.len()).collect();
+        order.sort_by_key(|&i| ids[i]);
+        Ok(Rows {
+            parts: parts.to_vec(),
+            len: ids.len(),
+            order,
+        })
+    }
+
+    /// Column `name` of every row as f64 (integers widened, booleans as 0/1), nulls as `None`,
+    /// in instance order.
+    pub fn column(&self, name: &str) -> Result<Vec<Option<f64>>, OutputError> {
+        let mut all: Vec<Option<f64>> = Vec::with_capacity(self.len);
+        for p in &self.parts {
+            let t = read_column(p, name)?;
+            let values: Vec<Option<f64>> = match t.data_type(name)? {
+                arrow::datatypes::DataType::Int64 => t
+                    .opt_i64_column(name)?
+                    .into_iter()
+                    .map(|v| v.map(|x| x as f64))
+                    .collect(),
+                arrow::datatypes::DataType::Boolean => t
+                    .bool_column(name)?
+                    .into_iter()
+                    .map(|b| Some(if b { 1.0 } else { 0.0 }))
+                    .collect(),
+                _ => t.opt_f64_column(name)?,
+            };
+            all.extend(values);
+        }
+        Ok(self.order.iter().map(|&i| all[i]).collect())
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
+/// `NaN` (an empty or single-value moment) as null.
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+/// `summary.parquet`: one row per numeric statistic: `statistic, count, n_null, n_censored,
+/// mean, sd (n − 1), min, max, q50, q90, q99, q999 (Hyndman–Fan type 7), mean_lo95,
+/// mean_hi95` (Student t). Censored: `motor_recovery_time_s` not recovered by `t_to`.
+pub fn summary_table(rows: &Rows) -> Result<Table, OutputError> {
+    let censored = rows
+        .column("motor_recovery_censored")?
+        .iter()
+        .filter(|v| **v == Some(1.0))
+        .count() as i64;
+    let mut names = Vec::new();
+    let (mut count, mut n_null, mut n_censored) = (Vec::new(), Vec::new(), Vec::new());
+    let mut moments: [Vec<Option<f64>>; 11] = Default::default();
+    for name in NUMERIC_STATISTICS {
+        let values: Vec<f64> = rows.column(name)?.into_iter().flatten().collect();
+        let s = Summary::of(&values);
+        names.push(name.to_string());
+        count.push(s.count as i64);
+        n_null.push((rows.len() - s.count) as i64);
+        n_censored.push(if name == "motor_recovery_time_s" { censored } else { 0 });
+        let fields = [
+            s.mean,
+            s.sd,
+            s.min,
+            s.max,
+            s.q50,
+            s.q90,
+            s.q99,
+            s.q999,
+            s.mean_lo95,
+            s.mean_hi95,
+        ];
+        for (slot, v) in moments.iter_mut().zip(fields) {
+            slot.push(finite(v));
+        }
+    }
+    let mut t = Table::new();
+    t.push("statistic", Column::Utf8(names));
+    t.push("count", Column::I64(count));
+    t.push("n_null", Column::I64(n_null));
+    t.push("n_censored", Column::I64(n_censored));
+    let labels = [
+        "mean",
+        "sd",
+        "min",
+        "max",
+        "q50",
+        "q90",
+        "q99",
+        "q999",
+        "mean_lo95",
+        "mean_hi95",
+    ];
+    for (label, values) in labels.iter().zip(moments) {
+        t.push(*label, Column::OptF64(values));
+    }
+    Ok(t)
+}
+
+/// Whether `x` passes `threshold`.
+fn exceeds(x: f64, threshold: &Threshold) -> bool {
+    match threshold.op {
+        ThresholdOp::Greater => x > threshold.value,
+        ThresholdOp::Less => x < threshold.value,
+    }
+}
+
+/// `exceedance.parquet`: per threshold `statistic, op, value, k, n, p, cp_lo95, cp_hi95,
+/// p_conservative`. `n` counts the instances with a value (completed ones), `k` those beyond
+/// the threshold, `p = k/n` with its Clopper–Pearson interval; the conservative estimate
+/// counts diverged and no-steady-state instances as exceeding: `(k + b)/(n + b)`.
+pub fn exceedance_table(rows: &Rows, thresholds: &[Threshold]) -> Result<Table, OutputError> {
+    let diverged = rows.column("diverged")?;
+    let no_steady = rows.column("no_steady_state")?;
+    let failed: Vec<bool> = diverged
+        .iter()
+        .zip(&no_steady)
+        .map(|(d, s)| *d == Some(1.0) || *s == Some(1.0))
+        .collect();
+    let bad = failed.iter().filter(|&&f| f).count() as u64;
+    let mut t = ThresholdColumns::default();
+    for th in thresholds {
+        let values = rows.column(&th.statistic)?;
+        let flag_of_failure = th.statistic == "diverged" || th.statistic == "no_steady_state";
+        let counted: Vec<f64> = values
+            .iter()
+            .zip(&failed)
+            .filter(|(_, &f)| flag_of_failure || !f)
+            .filter_map(|(v, _)| *v)
+            .collect();
+        let n = counted.len() as u64;
+        let k = counted.iter().filter(|&&x| exceeds(x, th)).count() as u64;
+        let (lo, hi) = if n > 0 {
+            clopper_pearson(k, n, 0.95)
+        } else {
+            (f64::NAN, f64::NAN)
+        };
+        let extra = if flag_of_failure { 0 } else { bad };
+        t.push(th, k, n, lo, hi, (k + extra) as f64 / (n + extra) as f64);
+    }
+    Ok(t.into_table())
+}
+
+#[derive(Default)]
+struct ThresholdColumns {
+    statistic: Vec<String>,
+    op: Vec<String>,
+    value: Vec<f64>,
+    k: Vec<i64>,
+    n: Vec<i64>,
+    p: Vec<Option<f64>>,
+    lo: Vec<Option<f64>>,
+    hi: Vec<Option<f64>>,
+    conservative: Vec<Option<f64>>,
+}
+
+impl ThresholdColumns {
+    fn push(&mut self, th: &Threshold, k: u64, n: u64, lo: f64, hi: f64, conservative: f64) {
+        self.statistic.push(th.statistic.clone());
+        self.op.push(match th.op {
+            ThresholdOp::Greater => ">".into(),
+            ThresholdOp::Less => "<".into(),
+        });
+        self.value.push(th.value);
+        self.k.push(k as i64);
+        self.n.push(n as i64);
+        self.p.push(finite(k as f64 / n as f64));
+        self.lo.push(finite(lo));
+        self.hi.push(finite(hi));
+        self.conservative.push(finite(conservative));
+    }
+
+    fn into_table(self) -> Table {
+        let mut t = Table::new();
+        t.push("statistic", Column::Utf8(self.statistic));
+        t.push("op", Column::Utf8(self.op));
+        t.push("value", Column::F64(self.value));
+        t.push("k", Column::I64(self.k));
+        t.push("n", Column::I64(self.n));
+        t.push("p", Column::OptF64(self.p));
+        t.push("cp_lo95", Column::OptF64(self.lo));
+        t.push("cp_hi95", Column::OptF64(self.hi));
+        t.push("p_conservative", Column::OptF64(self.conservative));
+        t
+    }
+}

@@ -1,0 +1,228 @@
+//! `drumdrive validate`: the same instances on two backends, compared statistic by statistic
+//! with an explicit tolerance (issue: the WGSL backend, item 6).
+//!
+//! Per instance the check is `|g − c| ≤ tol·|c| + floor`. A statistic passes when at least
+//! 99 % of the compared instances are within tolerance and none is beyond 5× it. Instances
+//! where either backend stalls or diverges, or where the CPU slip comes within 2 % of the
+//! breakdown slip, are compared on their flags only.
+
+use super::outcome::{InstanceFate, InstanceResult};
+use crate::output::parquet::{Column, Table};
+use crate::stats::instance::StatRecord;
+
+/// `|g − c| ≤ rel·|c| + floor`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerance {
+    pub rel: f64,
+    pub floor: f64,
+}
+
+/// A compared statistic.
+pub struct Check {
+    pub name: &'static str,
+    pub tol: Tolerance,
+    pub get: fn(&StatRecord) -> Option<f64>,
+}
+
+/// The checks with f32 shaders (the issue's tolerances).
+pub fn f32_checks() -> Vec<Check> {
+    let t = |rel, floor| Tolerance { rel, floor };
+    vec![
+        Check {
+            name: "peak_sp_force_n",
+            tol: t(0.01, 100.0),
+            get: |s| s.peak_sp.map(|e| e.value),
+        },
+        Check {
+            name: "peak_pr_force_n",
+            tol: t(0.01, 100.0),
+            get: |s| s.peak_pr.map(|e| e.value),
+        },
+        Check {
+            name: "motor_speed_drop_rad_s",
+            tol: t(0.01, 1e-3),
+            get: |s| s.motor_speed_drop,
+        },
+        Check {
+            name: "drum_speed_drop_rad_s",
+            tol: t(0.01, 2e-5),
+            get: |s| s.drum_speed_drop,
+        },
+        Check {
+            name: "peak_motor_torque_nm",
+            tol: t(0.005, 0.0),
+            get: |s| s.peak_motor_torque.map(|e| e.value),
+        },
+        Check {
+            name: "peak_stator_current_amp_a",
+            tol: t(0.005, 0.1),
+            get: |s| s.peak_current_amp.map(|e| e.value),
+        },
+        Check {
+            name: "peak_isd_a",
+            tol: t(0.005, 0.1),
+            get: |s| s.peak_isd.map(|e| e.value),
+        },
+        Check {
+            name: "separations_sp",
+            tol: t(0.02, 2.0),
+            get: |s| Some(s.separations_sp as f64),
+        },
+        Check {
+            name: "separations_pr",
+            tol: t(0.02, 2.0),
+            get: |s| Some(s.separations_pr as f64),
+        },
+    ]
+}
+
+/// The checks with f64 shaders: `rel` for every statistic, no floor (1e-9 for cases with zero
+/// form errors and no pick ripple, 1e-6 otherwise).
+pub fn f64_checks(rel: f64) -> Vec<Check> {
+    f32_checks()
+        .into_iter()
+        .map(|c| Check {
+            tol: Tolerance { rel, floor: 0.0 },
+            ..c
+        })
+        .collect()
+}
+
+/// One instance as both backends saw it, with what the flag rule needs.
+pub struct Pair<'a> {
+    pub instance: u64,
+    pub cpu: &'a InstanceResult,
+    pub gpu: &'a InstanceResult,
+    /// The CPU's largest slip in the window and the breakdown slip of the instance.
+    pub cpu_max_slip: Option<f64>,
+    pub breakdown_slip: f64,
+}
+
+impl Pair<'_> {
+    /// Compared on flags only: a stall or divergence on either side, or the CPU within 2 % of
+    /// breakdown.
+    fn flags_only(&self) -> bool {
+        let irregular =
+            |r: &InstanceResult| r.fate != InstanceFate::Completed || r.stats.is_some_and(|s| s.stall_step.is_some());
+        irregular(self.cpu) || irregular(self.gpu) || self.cpu_max_slip.is_some_and(|s| s >= 0.98 * self.breakdown_slip)
+    }
+
+    /// Fate and stall flag agree.
+    fn flags_agree(&self) -> bool {
+        let stalled = |r: &InstanceResult| r.stats.is_some_and(|s| s.stall_step.is_some());
+        self.cpu.fate_kind() == self.gpu.fate_kind() && stalled(self.cpu) == stalled(self.gpu)
+    }
+}
+
+/// The outcome for one statistic.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Line {
+    pub statistic: String,
+    pub tol: Tolerance,
+    /// Instances compared on values.
+    pub compared: u64,
+    pub worst_abs: f64,
+    pub worst_rel: f64,
+    /// Instance of the worst excess over tolerance (or of the worst absolute difference).
+    pub worst_instance: Option<u64>,
+    pub beyond: u64,
+    pub beyond_5x: u64,
+    pub passed: bool,
+}
+
+/// Compares every check over `pairs`, plus a `flags` line counting instances whose fate or
+/// stall flag differ (it passes only when there are none).
+pub fn compare(pairs: &[Pair], checks: &[Check]) -> Vec<Line> {
+    let mut lines: Vec<Line> = checks.iter().map(|c| line(pairs, c)).collect();
+    let flagged: Vec<&Pair> = pairs.iter().filter(|p| p.flags_only()).collect();
+    let mismatched = flagged.iter().filter(|p| !p.flags_agree()).count() as u64;
+    lines.push(Line {
+        statistic: "flags (fate, stall)".into(),
+        tol: Tolerance { rel: 0.0, floor: 0.0 },
+        compared: flagged.len() as u64,
+        worst_abs: mismatched as f64,
+        worst_rel: 0.0,
+        worst_instance: flagged.iter().find(|p| !p.flags_agree()).map(|p| p.instance),
+        beyond: mismatched,
+        beyond_5x: mismatched,
+        passed: mismatched == 0,
+    });
+    lines
+}
+
+fn line(pairs: &[Pair], check: &Check) -> Line {
+    let mut l = Line {
+        statistic: check.name.into(),
+        tol: check.tol,
+        compared: 0,
+        worst_abs: 0.0,
+        worst_rel: 0.0,
+        worst_instance: None,
+        beyond: 0,
+        beyond_5x: 0,
+        passed: true,
+    };
+    let mut worst_excess = f64::NEG_INFINITY;
+    for p in pairs.iter().filter(|p| !p.flags_only()) {
+        let (Some(c), Some(g)) = (
+            p.cpu.stats.and_then(|s| (check.get)(&s)),
+            p.gpu.stats.and_then(|s| (check.get)(&s)),
+        ) else {
+            continue;
+        };
+        l.compared += 1;
+        let diff = (g - c).abs();
+        let allowed = check.tol.rel * c.abs() + check.tol.floor;
+        l.worst_abs = l.worst_abs.max(diff);
+        if c != 0.0 {
+            l.worst_rel = l.worst_rel.max(diff / c.abs());
+        }
+        let excess = if allowed > 0.0 {
+            diff / allowed
+        } else if diff > 0.0 {
+            f64::INFINITY
+        } else {
+            0.0
+        };
+        if excess > worst_excess {
+            worst_excess = excess;
+            l.worst_instance = Some(p.instance);
+        }
+        if diff > allowed {
+            l.beyond += 1;
+        }
+        if diff > 5.0 * allowed {
+            l.beyond_5x += 1;
+        }
+    }
+    l.passed = l.beyond_5x == 0 && (l.beyond as f64) <= 0.01 * l.compared as f64;
+    l
+}
+
+/// The lines as a table (`validate --out`).
+pub fn table(lines: &[Line]) -> Table {
+    let mut t = Table::new();
+    t.push(
+        "statistic",
+        Column::Utf8(lines.iter().map(|l| l.statistic.clone()).collect()),
+    );
+    t.push("tol_rel", Column::F64(lines.iter().map(|l| l.tol.rel).collect()));
+    t.push("tol_floor", Column::F64(lines.iter().map(|l| l.tol.floor).collect()));
+    t.push(
+        "compared",
+        Column::I64(lines.iter().map(|l| l.compared as i64).collect()),
+    );
+    t.push("worst_abs", Column::F64(lines.iter().map(|l| l.worst_abs).collect()));
+    t.push("worst_rel", Column::F64(lines.iter().map(|l| l.worst_rel).collect()));
+    t.push(
+        "worst_instance",
+        Column::OptI64(lines.iter().map(|l| l.worst_instance.map(|i| i as i64)).collect()),
+    );
+    t.push("beyond", Column::I64(lines.iter().map(|l| l.beyond as i64).collect()));
+    t.push(
+        "beyond_5x",
+        Column::I64(lines.iter().map(|l| l.beyond_5x as i64).collect()),
+    );
+    t.push("passed", Column::Bool(lines.iter().map(|l| l.passed).collect()));
+    t
+}
