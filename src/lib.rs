@@ -6,6 +6,7 @@
 
 pub mod backends;
 pub mod cli;
+pub mod fatigue;
 pub mod model;
 pub mod output;
 pub mod run;

@@ -12,6 +12,7 @@
 //! and the integrators may rely on it. The shipped scenarios are in `scenarios/`.
 
 mod derived;
+pub mod fatigue;
 mod issues;
 mod relations;
 mod values;
