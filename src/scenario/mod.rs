@@ -15,6 +15,7 @@
 //! `scenarios/`.
 
 mod derived;
+pub mod fatigue;
 mod issues;
 mod relations;
 pub mod study;
