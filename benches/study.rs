@@ -31,6 +31,7 @@ fn study(instances: u64, steps: u64) -> (Scenario, Integration) {
         start: scenario.run().start,
         window: Window::new(n_from, n_from + steps as i64, dt),
         max_compression: study.max_compression_m,
+        fatigue: None,
     };
     (scenario, how)
 }

@@ -4,6 +4,7 @@
 //! row and `run --study-instance` agree bit for bit.
 
 use crate::backends::cpu::{Integrator, RunError};
+use crate::fatigue::instance::{FatigueConfig, FatigueRecord, InstanceFatigue};
 use crate::model::observe::observe;
 use crate::model::params::Params;
 use crate::model::real::Real;
@@ -22,6 +23,8 @@ pub struct Case<'a> {
     pub window: Window,
     /// A compression magnitude beyond this (m) at a step end counts as divergence.
     pub max_compression: f64,
+    /// Rainflow, tooth spectra and damage over their own window, when asked.
+    pub fatigue: Option<(&'a FatigueConfig, Window)>,
 }
 
 /// How the integration ended.
@@ -39,6 +42,8 @@ pub struct RunOutput {
     /// Recorded rows up to the end (or the divergence); empty without recording.
     pub series: TimeSeries,
     pub stats: InstanceStats,
+    /// Fatigue results of a completed integration that asked for them.
+    pub fatigue: Option<FatigueRecord>,
 }
 
 /// Divergence bound of a plain run, m: 1 mm of compression (the study's default).
@@ -59,17 +64,20 @@ pub fn run_case<T: Real>(case: &Case, progress: &mut dyn FnMut(u64)) -> Result<R
     let mut series = TimeSeries::new(p.planets, p.motor.has_currents);
     let mut stats = InstanceStats::new(case.window, p.planets, p.motor.sk);
     let planets = p.planets;
+    let mut fatigue = case
+        .fatigue
+        .map(|(config, w)| InstanceFatigue::new(config, &p.design.planetary, w));
+    let diverged = |step, series, stats| RunOutput {
+        fate: Fate::Diverged { step },
+        series,
+        stats,
+        fatigue: None,
+    };
     for k in 0..=case.steps {
         if k > 0 {
             match it.step() {
                 Ok(()) => {}
-                Err(RunError::NonFinite { step, .. }) => {
-                    return Ok(RunOutput {
-                        fate: Fate::Diverged { step },
-                        series,
-                        stats,
-                    });
-                }
+                Err(RunError::NonFinite { step, .. }) => return Ok(diverged(step, series, stats)),
                 Err(e) => return Err(e),
             }
         }
@@ -79,14 +87,13 @@ pub fn run_case<T: Real>(case: &Case, progress: &mut dyn FnMut(u64)) -> Result<R
             .map(|m| m.compression.f64().abs())
             .any(|d| !(d <= case.max_compression))
         {
-            return Ok(RunOutput {
-                fate: Fate::Diverged { step: k as i64 },
-                series,
-                stats,
-            });
+            return Ok(diverged(k as i64, series, stats));
         }
         let o = observe(&p, e, it.time());
         stats.record(k as i64, &o, &e.sp[..planets], &e.pr[..planets]);
+        if let Some(f) = fatigue.as_mut() {
+            f.record(k as i64, &o, &e.sp[..planets], &e.pr[..planets]);
+        }
         if case.record_every.is_some_and(|r| k % r == 0) {
             series.push(&o);
         }
@@ -95,9 +102,11 @@ pub fn run_case<T: Real>(case: &Case, progress: &mut dyn FnMut(u64)) -> Result<R
         }
     }
     progress(case.steps);
+    let fatigue = fatigue.map(|f| f.finish(p.dt));
     Ok(RunOutput {
         fate: Fate::Completed,
         series,
         stats,
+        fatigue,
     })
 }

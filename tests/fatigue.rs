@@ -542,6 +542,7 @@ fn mesh_state(cycle: i64, in_zone: u8, contact: u8) -> MeshState<f64> {
     MeshState {
         force: 0.0,
         compression: 0.0,
+        pair_force: [0.0; drumdrive::model::mesh::MAX_PAIRS],
         cycle,
         in_zone,
         contact,
@@ -677,10 +678,13 @@ fn only_engagements_ending_inside_the_window_count() {
     // 7, …, 22 (= n_from, not counted: the 50 kN one), 27, …, 57: 7 per mesh. Torques outside
     // the range come only before the window (sun) and at its first state (drum).
     for n in 0..=80i64 {
-        let sp = [mesh_state(n / 5, 1, 1); MAX_PLANETS];
-        let pr = [mesh_state((n + 3) / 5, 1, 1); MAX_PLANETS];
         let f = if n == 20 { 50_000.0 } else { 1000.0 + n as f64 };
-        let pairs = [[f, 0.0, 0.0, 0.0]; MAX_PLANETS];
+        let with_pair = |mut m: MeshState<f64>| {
+            m.pair_force[0] = f;
+            m
+        };
+        let sp = [with_pair(mesh_state(n / 5, 1, 1)); MAX_PLANETS];
+        let pr = [with_pair(mesh_state((n + 3) / 5, 1, 1)); MAX_PLANETS];
         let sun = if n < 22 { 1e9 } else { 5000.0 };
         let drum = if n == 22 {
             -1.0
@@ -688,14 +692,7 @@ fn only_engagements_ending_inside_the_window_count() {
             5000.0 + (n % 2) as f64 * 1000.0
         };
         let o = observation(sun, drum);
-        fatigue.record(
-            n,
-            &o,
-            &sp[..planets],
-            &pr[..planets],
-            &pairs[..planets],
-            &pairs[..planets],
-        );
+        fatigue.record(n, &o, &sp[..planets], &pr[..planets]);
     }
     let r = fatigue.finish(1e-3);
     assert_rel(r.window_s, 0.038, 1e-12, "window length");
@@ -741,9 +738,9 @@ fn only_engagements_ending_inside_the_window_count() {
     assert_eq!(per_tooth.len(), 7 * planets);
     assert_eq!(per_tooth[0].0.signal(), "tooth_planet_1_ringflank_18");
     let clamped: BTreeMap<String, u64> = r.signals.iter().map(|(s, c)| (s.name(), c.clamped)).collect();
-    assert_eq!(clamped["sun_shaft"], 0);
-    assert_eq!(clamped["drum_shaft"], 1);
-    assert_eq!(clamped["mesh_sp_4"], 0);
+    assert_eq!(clamped["sun_shaft_torque"], 0);
+    assert_eq!(clamped["drum_shaft_torque"], 1);
+    assert_eq!(clamped["sp_force_4"], 0);
     assert_eq!(r.signals.len(), 2 * planets + 2);
     assert_eq!(r.signals[planets].0, Signal::PlanetRing(0));
     assert!(r.tooth_damage.is_none() && r.shaft_damage.is_none());

@@ -2,8 +2,10 @@
 
 use super::progress::steps_bar;
 use super::study;
+use crate::fatigue::instance::{FatigueConfig, FatigueRecord};
 use crate::model::initial::initial_state;
 use crate::output::parquet::{write_table, Column, Table};
+use crate::output::spectra::SpectraTotals;
 use crate::output::timeseries::TimeSeries;
 use crate::run::{default_window, run_case, Case, Fate, DEFAULT_MAX_COMPRESSION};
 use crate::scenario::Scenario;
@@ -18,6 +20,9 @@ pub fn run(path: &Path, out: &Path, force: bool) -> anyhow::Result<()> {
     let scenario = Scenario::from_path(path)?;
     let params = scenario.params();
     let steps = scenario.steps();
+    let fatigue = scenario
+        .fatigue()
+        .map(|f| f.config().expect("validated with the scenario"));
     let case = Case {
         params: &params,
         initial: initial_state(&params, scenario.run().start)?,
@@ -25,11 +30,11 @@ pub fn run(path: &Path, out: &Path, force: bool) -> anyhow::Result<()> {
         record_every: Some(scenario.run().record_every),
         window: default_window(&params, steps),
         max_compression: DEFAULT_MAX_COMPRESSION,
+        // Without a study window, fatigue covers steps 1 … n_end (rows 1… of the series).
+        fatigue: fatigue.as_ref().map(|c| (c, Window::new(1, steps as i64, params.dt))),
     };
     let target = out.join("timeseries.parquet");
-    if target.exists() && !force {
-        anyhow::bail!("{} exists; pass --force to replace it", target.display());
-    }
+    refuse_existing(&[&target, &out.join("spectra.parquet")], force)?;
     let bar = steps_bar(steps);
     let output = run_case::<f64>(&case, &mut |k| bar.set_position(k))?;
     bar.finish_and_clear();
@@ -43,6 +48,47 @@ pub fn run(path: &Path, out: &Path, force: bool) -> anyhow::Result<()> {
     write_table(&target, table(&output.series), &metadata(&scenario), force)?;
     print_summary(&output.stats.finish(), output.stats.window, params.dt);
     println!("wrote {} ({} rows)", target.display(), output.series.len());
+    if let (Some(config), Some(record)) = (fatigue, &output.fatigue) {
+        write_spectra(out, config, record, &metadata(&scenario), force)?;
+    }
+    Ok(())
+}
+
+/// Fails when one of `paths` exists and `force` is not given.
+fn refuse_existing(paths: &[&Path], force: bool) -> anyhow::Result<()> {
+    match paths.iter().find(|p| p.exists()) {
+        Some(p) if !force => anyhow::bail!("{} exists; pass --force to replace it", p.display()),
+        _ => Ok(()),
+    }
+}
+
+/// `DIR/spectra.parquet` of one instance, with per-tooth rows; prints its damages.
+fn write_spectra(
+    out: &Path,
+    config: FatigueConfig,
+    record: &FatigueRecord,
+    meta: &[(String, String)],
+    force: bool,
+) -> anyhow::Result<()> {
+    let mut totals = SpectraTotals::new(config, record.window_s, true);
+    totals.add(record);
+    let mut meta = meta.to_vec();
+    meta.extend(totals.metadata());
+    let path = out.join("spectra.parquet");
+    write_table(&path, totals.table(), &meta, force)?;
+    if let Some(d) = &record.tooth_damage {
+        for (name, w) in d.columns() {
+            println!(
+                "damage_{name:<26} {:>12.4e}  life {:>12.4e} h",
+                w.damage,
+                record.life_h(w.damage)
+            );
+        }
+    }
+    if let Some(d) = &record.shaft_damage {
+        println!("damage_shaft_sun {:.4e}, damage_shaft_drum {:.4e}", d.sun, d.drum);
+    }
+    println!("wrote {}", path.display());
     Ok(())
 }
 
@@ -60,11 +106,7 @@ pub fn run_study_instance(path: &Path, out: &Path, force: bool, k: u64, instance
     let how = plan.integration();
     let inputs = plan.inputs(k)?;
     let (series_path, stats_path) = (out.join("timeseries.parquet"), out.join("run_stats.parquet"));
-    for p in [&series_path, &stats_path] {
-        if p.exists() && !force {
-            anyhow::bail!("{} exists; pass --force to replace it", p.display());
-        }
-    }
+    refuse_existing(&[&series_path, &stats_path, &out.join("spectra.parquet")], force)?;
     let (result, output) = integrate_instance::<f64>(&inputs, &how, Some(scenario.run().record_every))?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let meta = study::provenance(&scenario).metadata(&format!("instance {k}"));
@@ -72,10 +114,13 @@ pub fn run_study_instance(path: &Path, out: &Path, force: bool, k: u64, instance
         write_table(&series_path, table(&output.series), &meta, force)?;
         print_summary(&output.stats.finish(), output.stats.window, scenario.run().dt);
     }
+    if let (Some(config), Some(record)) = (how.fatigue, &result.fatigue) {
+        write_spectra(out, config, record, &meta, force)?;
+    }
     let row = Row { inputs, result };
     write_table(
         &stats_path,
-        rows::table(std::slice::from_ref(&row), plan.scalar_columns()),
+        rows::table(std::slice::from_ref(&row), plan.scalar_columns(), how.fatigue.as_ref()),
         &meta,
         force,
     )?;

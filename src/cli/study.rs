@@ -1,12 +1,14 @@
 //! `drumdrive study SCENARIO --out DIR [--instances N] [--threads N] [--shard K/N] [--force]`
 //! and `drumdrive summarize DIR`.
 
-use crate::output::parquet::{read_column, write_table, TableWriter};
+use crate::output::parquet::{column_names, read_column, read_table, write_table, TableWriter};
+use crate::output::spectra::SpectraTotals;
+use crate::scenario::study::{Threshold, ThresholdOp};
 use crate::scenario::Scenario;
 use crate::study::engine::{run_study, Execution, Shard};
 use crate::study::plan::StudyPlan;
 use crate::study::provenance::Provenance;
-use crate::study::summary::{exceedance_table, summary_table, Rows};
+use crate::study::summary::{exceedance_table, fatigue_statistics, summary_table, Rows};
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -71,15 +73,68 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<()> {
     let mut writer = TableWriter::create(&part, &prov.metadata(&shard_text), args.force)?;
     let mine = args.shard.instances(plan.instances()).count() as u64;
     let bar = instances_bar(mine, how.window.n_to as u64);
-    run_study(&plan, &how, &exec, &mut |t| Ok(writer.write(t)?), &mut |done| {
+    let spectra = run_study(&plan, &how, &exec, &mut |t| Ok(writer.write(t)?), &mut |done| {
         bar.set_position(done)
     })?;
     bar.finish_and_clear();
     writer.finish()?;
     println!("wrote {} ({mine} instances)", part.display());
+    if let Some(totals) = &spectra {
+        let path = args.out.join("spectra").join(args.shard.file_name());
+        std::fs::create_dir_all(path.parent().expect("has a parent"))?;
+        write_table(
+            &path,
+            totals.table(),
+            &spectra_metadata(&prov, &shard_text, totals),
+            true,
+        )?;
+    }
     if args.shard == Shard::ALL {
         write_summaries(args.out, &[part], &scenario, &prov)?;
+        if let Some(totals) = &spectra {
+            write_table(
+                &args.out.join("spectra.parquet"),
+                totals.table(),
+                &spectra_metadata(&prov, "all", totals),
+                true,
+            )?;
+        }
     }
+    Ok(())
+}
+
+/// Provenance plus the spectra's own keys.
+fn spectra_metadata(prov: &Provenance, shard: &str, totals: &SpectraTotals) -> Vec<(String, String)> {
+    let mut meta = prov.metadata(shard);
+    meta.extend(totals.metadata());
+    meta
+}
+
+/// Sums the shards' spectra parts into `DIR/spectra.parquet` (when the study has fatigue).
+fn merge_spectra(out: &Path, n: u64, scenario: &Scenario, prov: &Provenance) -> anyhow::Result<()> {
+    let Some(config) = scenario.fatigue().map(|f| f.config().expect("validated")) else {
+        return Ok(());
+    };
+    let study = scenario.study().expect("study scenario");
+    let dt = scenario.run().dt;
+    let window_s = ((study.t_to / dt).round() - (study.t_from / dt).round()) * dt;
+    let mut totals = SpectraTotals::new(config, window_s, false);
+    for k in 0..n {
+        let path = out.join("spectra").join(Shard { k, n }.file_name());
+        let t = read_table(&path).with_context(|| format!("spectra part {k} of {n}"))?;
+        let count = t
+            .metadata()
+            .get("drumdrive.fatigue.instances")
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(0);
+        totals.add_table(&t, count)?;
+    }
+    write_table(
+        &out.join("spectra.parquet"),
+        totals.table(),
+        &spectra_metadata(prov, "all", &totals),
+        true,
+    )?;
     Ok(())
 }
 
@@ -103,12 +158,24 @@ fn instances_bar(total: u64, steps_per_instance: u64) -> ProgressBar {
     bar
 }
 
-/// Writes `DIR/summary.parquet` and `DIR/exceedance.parquet` from `parts`.
+/// Writes `DIR/summary.parquet` and `DIR/exceedance.parquet` from `parts`. With fatigue, the
+/// damages and lives join the summary, and `target_life_h` adds `life < target` thresholds.
 fn write_summaries(out: &Path, parts: &[PathBuf], scenario: &Scenario, prov: &Provenance) -> anyhow::Result<()> {
     let rows = Rows::open(parts)?;
     let meta = prov.metadata("all");
-    let thresholds = &scenario.study().expect("study scenario").threshold;
-    write_table(&out.join("summary.parquet"), summary_table(&rows)?, &meta, true)?;
+    let columns = column_names(&parts[0])?;
+    let extra = fatigue_statistics(&columns.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    let mut thresholds = scenario.study().expect("study scenario").threshold.clone();
+    if let Some(target) = scenario.fatigue().and_then(|f| f.target_life_h) {
+        let lives = extra.iter().filter(|c| c.starts_with("life_h_"));
+        thresholds.extend(lives.map(|c| Threshold {
+            statistic: c.clone(),
+            op: ThresholdOp::Less,
+            value: target,
+        }));
+    }
+    let thresholds = &thresholds;
+    write_table(&out.join("summary.parquet"), summary_table(&rows, &extra)?, &meta, true)?;
     write_table(
         &out.join("exceedance.parquet"),
         exceedance_table(&rows, thresholds)?,
@@ -175,7 +242,8 @@ pub fn summarize(out: &Path) -> anyhow::Result<()> {
     let mut prov = provenance(&scenario);
     prov.backend = metas[0].get("drumdrive.backend").cloned().unwrap_or(prov.backend);
     prov.precision = metas[0].get("drumdrive.precision").cloned().unwrap_or(prov.precision);
-    write_summaries(out, &parts, &scenario, &prov)
+    write_summaries(out, &parts, &scenario, &prov)?;
+    merge_spectra(out, n, &scenario, &prov)
 }
 
 /// `(K, N)` of `part-K-of-N.parquet`.

@@ -13,7 +13,7 @@ use super::sn::{ShaftSn, ToothSn};
 use super::teeth::{StageTeeth, ToothDamageRecord, ToothLoads, ToothSpectra};
 use crate::model::design::PlanetaryDesign;
 use crate::model::initial::Start;
-use crate::model::mesh::{MeshState, MAX_PAIRS};
+use crate::model::mesh::MeshState;
 use crate::model::observe::Observation;
 use crate::model::planetary::{Phasing, MAX_PLANETS};
 use crate::model::real::Real;
@@ -87,14 +87,14 @@ pub enum Signal {
 }
 
 impl Signal {
-    /// `mesh_sp_<n>`, `mesh_pr_<n>` (planets 1…N), `sun_shaft`, `drum_shaft`; the clamp count
+    /// `sp_force_<n>`, `pr_force_<n>` (planets 1…N), `sun_shaft_torque`, `drum_shaft_torque`; the clamp count
     /// column is `clamped_<name>`.
     pub fn name(self) -> String {
         match self {
-            Signal::SunPlanet(n) => format!("mesh_sp_{}", n + 1),
-            Signal::PlanetRing(n) => format!("mesh_pr_{}", n + 1),
-            Signal::SunShaft => "sun_shaft".to_string(),
-            Signal::DrumShaft => "drum_shaft".to_string(),
+            Signal::SunPlanet(n) => format!("sp_force_{}", n + 1),
+            Signal::PlanetRing(n) => format!("pr_force_{}", n + 1),
+            Signal::SunShaft => "sun_shaft_torque".to_string(),
+            Signal::DrumShaft => "drum_shaft_torque".to_string(),
         }
     }
 }
@@ -163,16 +163,8 @@ impl InstanceFatigue {
     }
 
     /// Takes the state at index `n` (0 = initial; every state in order), observed as `o`,
-    /// with its mesh states and their pair forces `sp_pairs[k][j]`, `pr_pairs[k][j]`.
-    pub fn record<T: Real>(
-        &mut self,
-        n: i64,
-        o: &Observation,
-        sp: &[MeshState<T>],
-        pr: &[MeshState<T>],
-        sp_pairs: &[[T; MAX_PAIRS]],
-        pr_pairs: &[[T; MAX_PAIRS]],
-    ) {
+    /// with its mesh states (their pair forces feed the engagement trackers).
+    pub fn record<T: Real>(&mut self, n: i64, o: &Observation, sp: &[MeshState<T>], pr: &[MeshState<T>]) {
         let w = self.window;
         if n > w.n_to {
             return;
@@ -180,12 +172,12 @@ impl InstanceFatigue {
         let counts = n > w.n_from;
         let teeth = &mut self.teeth;
         for k in 0..self.planets {
-            self.sp_tracks[k].update(&sp[k], &sp_pairs[k], |e| {
+            self.sp_tracks[k].update(&sp[k], &sp[k].pair_force, |e| {
                 if counts {
                     teeth.sun_planet(k, &e);
                 }
             });
-            self.pr_tracks[k].update(&pr[k], &pr_pairs[k], |e| {
+            self.pr_tracks[k].update(&pr[k], &pr[k].pair_force, |e| {
                 if counts {
                     teeth.planet_ring(k, &e);
                 }

@@ -181,6 +181,9 @@ pub struct MeshState<T> {
     pub force: T,
     /// Rigid line-of-action compression `δ`, m (the divergence check bounds it).
     pub compression: T,
+    /// Force of pair j, N (zero outside the zone; the mean-stiffness variant shares `F` in
+    /// proportion to the pairs' stiffnesses): the tooth load spectra read it.
+    pub pair_force: [T; MAX_PAIRS],
     /// Integer mesh cycle `floor(u)`: the cycle in which pair 0 entered the zone.
     pub cycle: i64,
     /// Bit j set: pair j is inside the zone (`ξj < 1`).
@@ -222,6 +225,7 @@ pub fn evaluate<T: Real>(
     let mut out = MeshState {
         force: zero,
         compression: delta,
+        pair_force: [zero; MAX_PAIRS],
         cycle,
         in_zone: 0,
         contact: 0,
@@ -247,13 +251,19 @@ pub fn evaluate<T: Real>(
         if law.mean_variant {
             k_sum += kp;
             ke_sum += kp * e;
+            out.pair_force[j] = kp;
         } else {
-            out.force += contact_force(kp, kp * law.c_over_k, dj, delta_rate, law.backlash);
+            out.pair_force[j] = contact_force(kp, kp * law.c_over_k, dj, delta_rate, law.backlash);
+            out.force += out.pair_force[j];
         }
     }
     if law.mean_variant {
         let e_bar = ke_sum / k_sum;
         out.force = contact_force(law.k_mean, law.c_mesh, delta - e_bar, delta_rate, law.backlash);
+        let share = out.force / k_sum;
+        for f in out.pair_force.iter_mut() {
+            *f *= share;
+        }
     }
     out
 }

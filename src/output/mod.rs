@@ -6,4 +6,5 @@
 //! - [`timeseries`]: the columns of `timeseries.parquet`.
 
 pub mod parquet;
+pub mod spectra;
 pub mod timeseries;

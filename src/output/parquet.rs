@@ -712,6 +712,17 @@ pub fn read_column_f64_opt(path: &Path, name: &str) -> Result<Vec<Option<f64>>, 
     read_column(path, name)?.opt_f64_column(name)
 }
 
+/// The column names of the Parquet file at `path`, in file order (read from its footer).
+pub fn column_names(path: &Path) -> Result<Vec<String>, OutputError> {
+    let file = File::open(path).map_err(|source| OutputError::Io {
+        action: "open",
+        path: path.to_owned(),
+        source,
+    })?;
+    let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| parquet_error(path, e))?;
+    Ok(builder.schema().fields().iter().map(|f| f.name().clone()).collect())
+}
+
 /// Reads only column `name` (any type) of the Parquet file at `path`, with the file's
 /// metadata: summaries of large studies read their columns one at a time.
 pub fn read_column(path: &Path, name: &str) -> Result<ReadTable, OutputError> {

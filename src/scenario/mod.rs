@@ -29,6 +29,7 @@ use crate::model::design::{Design, DrumDesign, ErrorsDesign, LoadDesign, MotorDe
 use crate::model::initial::Start;
 use crate::model::params::Params;
 use crate::model::teeth::ToothRecords;
+use fatigue::FatigueSection;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use study::StudySection;
@@ -64,6 +65,7 @@ pub struct Scenario {
     design: Design,
     run: RunSection,
     study: Option<StudySection>,
+    fatigue: Option<FatigueSection>,
     text: String,
     origin: String,
 }
@@ -98,6 +100,8 @@ struct ScenarioFile {
     run: RunSection,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     study: Option<StudySection>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    fatigue: Option<FatigueSection>,
 }
 
 impl Scenario {
@@ -133,10 +137,19 @@ impl Scenario {
         if let Err(issues) = validate(&design, &file.run, file.study.as_ref()) {
             return Err(ScenarioError::Invalid { origin, issues });
         }
+        if let Some(f) = &file.fatigue {
+            // Rainflow and spectra cover the study window, or steps 1 … n_end of a plain run.
+            let t_from = file.study.as_ref().map_or(file.run.dt, |s| s.t_from);
+            let issues = f.validate(file.run.start, t_from);
+            if !issues.is_empty() {
+                return Err(ScenarioError::Invalid { origin, issues });
+            }
+        }
         Ok(Scenario {
             design,
             run: file.run,
             study: file.study,
+            fatigue: file.fatigue,
             text,
             origin,
         })
@@ -154,6 +167,7 @@ impl Scenario {
             load: d.load,
             run: self.run.clone(),
             study: self.study.clone(),
+            fatigue: self.fatigue.clone(),
         }
     }
 
@@ -199,6 +213,11 @@ impl Scenario {
     /// The `[study]` section, if the scenario has one.
     pub fn study(&self) -> Option<&StudySection> {
         self.study.as_ref()
+    }
+
+    /// The `[fatigue]` section, if any (validated: its configuration builds).
+    pub fn fatigue(&self) -> Option<&FatigueSection> {
+        self.fatigue.as_ref()
     }
 
     /// The derived parameters in f64, with the scenario's tooth records and step.

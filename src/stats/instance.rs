@@ -125,6 +125,7 @@ impl SeparationTracker {
         self.last = Some(MeshState {
             force: (),
             compression: (),
+            pair_force: [(); crate::model::mesh::MAX_PAIRS],
             cycle: now.cycle,
             in_zone: now.in_zone,
             contact: now.contact,

@@ -10,6 +10,7 @@ use super::outcome::{run_instance, InstanceError, Integration};
 use super::plan::{PlanError, StudyPlan};
 use super::rows::{table, Row};
 use crate::output::parquet::Table;
+use crate::output::spectra::SpectraTotals;
 use rayon::prelude::*;
 
 /// The instances `i` with `i mod n = k` (0 ≤ k < n).
@@ -72,14 +73,16 @@ pub struct Execution {
 }
 
 /// Integrates this shard's instances of `plan` on the CPU reference in f64, calling `sink`
-/// with each chunk's table in instance order and `progress` with the instances done.
+/// with each chunk's table in instance order and `progress` with the instances done. With
+/// fatigue, returns the spectra summed over this shard's completed instances (each chunk's
+/// records are added, then dropped: memory stays one chunk).
 pub fn run_study(
     plan: &StudyPlan,
     how: &Integration,
     exec: &Execution,
     sink: &mut dyn FnMut(Table) -> Result<(), StudyError>,
     progress: &mut dyn FnMut(u64),
-) -> Result<(), StudyError> {
+) -> Result<Option<SpectraTotals>, StudyError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(exec.threads)
         .build()
@@ -89,6 +92,8 @@ pub fn run_study(
         })?;
     let indices: Vec<u64> = exec.shard.instances(plan.instances()).collect();
     let mut done = 0;
+    let window_s = (how.window.n_to - how.window.n_from) as f64 * how.dt;
+    let mut spectra = how.fatigue.map(|c| SpectraTotals::new(c, window_s, false));
     for chunk in indices.chunks(exec.chunk.max(1)) {
         let rows: Vec<Row> = pool.install(|| {
             chunk
@@ -100,9 +105,14 @@ pub fn run_study(
                 })
                 .collect::<Result<Vec<Row>, StudyError>>()
         })?;
-        sink(table(&rows, plan.scalar_columns()))?;
+        sink(table(&rows, plan.scalar_columns(), how.fatigue.as_ref()))?;
+        if let Some(totals) = spectra.as_mut() {
+            rows.iter()
+                .filter_map(|r| r.result.fatigue.as_ref())
+                .for_each(|f| totals.add(f));
+        }
         done += chunk.len() as u64;
         progress(done);
     }
-    Ok(())
+    Ok(spectra)
 }

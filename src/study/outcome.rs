@@ -3,6 +3,7 @@
 
 use super::inputs::InstanceInputs;
 use crate::backends::cpu::RunError;
+use crate::fatigue::instance::{FatigueConfig, FatigueRecord};
 use crate::model::initial::{initial_state, Start};
 use crate::model::params::Params;
 use crate::model::real::Real;
@@ -32,6 +33,8 @@ pub struct InstanceResult {
     pub static_force: f64,
     /// Time step, s (event steps → seconds).
     pub dt: f64,
+    /// Fatigue results of a completed instance when the study asks for them.
+    pub fatigue: Option<FatigueRecord>,
 }
 
 impl InstanceResult {
@@ -51,6 +54,8 @@ pub struct Integration {
     pub window: Window,
     /// Divergence bound on every compression, m.
     pub max_compression: f64,
+    /// Rainflow, tooth spectra and damage over the window, when the scenario asks.
+    pub fatigue: Option<FatigueConfig>,
 }
 
 /// A study instance failed in a way that stops the study.
@@ -82,6 +87,7 @@ pub fn integrate_instance<T: Real>(
             stats: None,
             static_force,
             dt: how.dt,
+            fatigue: None,
         };
         return Ok((result, None));
     }
@@ -92,11 +98,13 @@ pub fn integrate_instance<T: Real>(
         record_every,
         window: how.window,
         max_compression: how.max_compression,
+        fatigue: how.fatigue.as_ref().map(|c| (c, how.window)),
     };
-    let out = run_case::<T>(&case, &mut |_| {}).map_err(|source| InstanceError {
+    let mut out = run_case::<T>(&case, &mut |_| {}).map_err(|source| InstanceError {
         instance: inputs.instance,
         source,
     })?;
+    let fatigue = out.fatigue.take();
     let (fate, stats) = match out.fate {
         Fate::Completed => (InstanceFate::Completed, Some(out.stats.finish())),
         Fate::Diverged { step } => (InstanceFate::Diverged { step }, None),
@@ -107,6 +115,7 @@ pub fn integrate_instance<T: Real>(
             stats,
             static_force,
             dt: how.dt,
+            fatigue,
         },
         Some(out),
     ))

@@ -201,6 +201,9 @@ fn integration(scenario: &Scenario, study: &StudySection) -> Integration {
         start: scenario.run().start,
         window: Window::new(step(study.t_from), step(study.t_to), dt),
         max_compression: study.max_compression_m,
+        fatigue: scenario
+            .fatigue()
+            .map(|f| f.config().expect("validated with the scenario")),
     }
 }
 

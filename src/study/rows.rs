@@ -2,7 +2,10 @@
 
 use super::inputs::InstanceInputs;
 use super::outcome::{InstanceFate, InstanceResult};
+use crate::fatigue::instance::{FatigueConfig, FatigueRecord, ShaftDamage};
+use crate::fatigue::teeth::{ToothGroup, WorstTooth};
 use crate::output::parquet::{Column, Table};
+use crate::output::spectra::clamped_counts;
 use crate::stats::instance::{Extreme, StatRecord};
 
 /// Statistic columns that are numbers (the summary describes each); in file order.
@@ -38,8 +41,9 @@ pub struct Row {
 
 /// The rows of a chunk as a table, columns in the order of the study schema:
 /// `instance`; `in_*` scalars (names from the plan); per-tooth error lists
-/// `in_err_<gear>_<field>`; `in_n_pulses` and the inclusion lists; then the statistics.
-pub fn table(rows: &[Row], scalar_columns: &[String]) -> Table {
+/// `in_err_<gear>_<field>`; `in_n_pulses` and the inclusion lists; then the statistics, and
+/// with `fatigue` the clamp counts, damages and lives.
+pub fn table(rows: &[Row], scalar_columns: &[String], fatigue: Option<&FatigueConfig>) -> Table {
     let mut t = Table::new();
     t.push(
         "instance",
@@ -54,6 +58,9 @@ pub fn table(rows: &[Row], scalar_columns: &[String]) -> Table {
     push_tooth_errors(&mut t, rows);
     push_inclusions(&mut t, rows);
     push_statistics(&mut t, rows);
+    if let Some(config) = fatigue {
+        push_fatigue(&mut t, rows, config);
+    }
     t
 }
 
@@ -217,3 +224,86 @@ fn push_statistics(t: &mut Table, rows: &[Row]) {
         ),
     );
 }
+
+/// `clamped_<signal>` per rainflow signal and tooth group; with tooth damage
+/// `damage_<name>`, `damage_<name>_tooth`, `damage_<name>_planet`, `life_h_<name>` for the
+/// seven tooth columns; with shaft damage `damage_shaft_{sun,drum}` and their lives. Null for
+/// instances without fatigue results (diverged, no steady state).
+fn push_fatigue(t: &mut Table, rows: &[Row], config: &FatigueConfig) {
+    let records: Vec<Option<&FatigueRecord>> = rows.iter().map(|r| r.result.fatigue.as_ref()).collect();
+    let planets = rows.first().map_or(0, |r| r.inputs.records.planets.len());
+    for (k, name) in clamped_names(planets).into_iter().enumerate() {
+        let col = records
+            .iter()
+            .map(|r| r.map(|r| clamped_counts(r)[k].1 as i64))
+            .collect();
+        t.push(name, Column::OptI64(col));
+    }
+    if config.tooth.is_some() {
+        for (k, name) in TOOTH_DAMAGE_NAMES.iter().enumerate() {
+            let worst: Vec<Option<WorstTooth>> = records
+                .iter()
+                .map(|r| r.and_then(|r| r.tooth_damage).map(|d| d.columns()[k].1))
+                .collect();
+            let life: Vec<Option<f64>> = records
+                .iter()
+                .zip(&worst)
+                .map(|(r, w)| Some(r.as_ref()?.life_h(w.as_ref()?.damage)))
+                .collect();
+            t.push(
+                format!("damage_{name}"),
+                Column::OptF64(worst.iter().map(|w| w.map(|w| w.damage)).collect()),
+            );
+            t.push(
+                format!("damage_{name}_tooth"),
+                Column::OptI64(worst.iter().map(|w| w.map(|w| w.tooth as i64)).collect()),
+            );
+            let planet = worst
+                .iter()
+                .map(|w| w.and_then(|w| w.planet).map(|p| p as i64 + 1))
+                .collect();
+            t.push(format!("damage_{name}_planet"), Column::OptI64(planet));
+            t.push(format!("life_h_{name}"), Column::OptF64(life));
+        }
+    }
+    if config.shafts.is_some() {
+        let shafts: [(&str, fn(&ShaftDamage) -> f64); 2] = [("sun", |d| d.sun), ("drum", |d| d.drum)];
+        for (name, get) in shafts {
+            let damage: Vec<Option<f64>> = records
+                .iter()
+                .map(|r| r.and_then(|r| r.shaft_damage.as_ref().map(get)))
+                .collect();
+            let life = records
+                .iter()
+                .zip(&damage)
+                .map(|(r, d)| Some(r.as_ref()?.life_h((*d)?)))
+                .collect();
+            t.push(format!("damage_shaft_{name}"), Column::OptF64(damage));
+            t.push(format!("life_h_shaft_{name}"), Column::OptF64(life));
+        }
+    }
+}
+
+/// `clamped_<signal>` names in the order of [`clamped_counts`]: meshes, shafts, tooth groups.
+fn clamped_names(planets: usize) -> Vec<String> {
+    let mut names: Vec<String> = Vec::new();
+    for kind in ["sp_force", "pr_force"] {
+        names.extend((1..=planets).map(|n| format!("clamped_{kind}_{n}")));
+    }
+    names.push("clamped_sun_shaft_torque".into());
+    names.push("clamped_drum_shaft_torque".into());
+    names.extend(ToothGroup::ALL.iter().map(|g| format!("clamped_{}", g.signal())));
+    names
+}
+
+/// The seven tooth damage columns' names (`damage_<name>`), in the order of
+/// `ToothDamageRecord::columns`.
+pub const TOOTH_DAMAGE_NAMES: [&str; 7] = [
+    "bending_sun",
+    "bending_planet",
+    "bending_ring",
+    "contact_sun",
+    "contact_planet_sunflank",
+    "contact_planet_ringflank",
+    "contact_ring",
+];

@@ -6,7 +6,8 @@
 use super::rows::NUMERIC_STATISTICS;
 use crate::output::parquet::{read_column, Column, OutputError, Table};
 use crate::scenario::study::{Threshold, ThresholdOp};
-use crate::stats::binomial::clopper_pearson;
+use crate::stats::binomial::{clopper_pearson, quantile_interval};
+use crate::stats::quantile::quantile_sorted;
 use crate::stats::summary::Summary;
 use std::path::PathBuf;
 
@@ -75,10 +76,35 @@ fn finite(x: f64) -> Option<f64> {
     x.is_finite().then_some(x)
 }
 
-/// `summary.parquet`: one row per numeric statistic: `statistic, count, n_null, n_censored,
-/// mean, sd (n − 1), min, max, q50, q90, q99, q999 (Hyndman–Fan type 7), mean_lo95,
-/// mean_hi95` (Student t). Censored: `motor_recovery_time_s` not recovered by `t_to`.
-pub fn summary_table(rows: &Rows) -> Result<Table, OutputError> {
+/// The damage and life columns of a study with fatigue (`damage_*` and `life_h_*`, not the
+/// worst tooth's index or planet), in file order.
+pub fn fatigue_statistics(columns: &[&str]) -> Vec<String> {
+    columns
+        .iter()
+        .filter(|c| c.starts_with("damage_") || c.starts_with("life_h_"))
+        .filter(|c| !c.ends_with("_tooth") && !c.ends_with("_planet"))
+        .map(|c| c.to_string())
+        .collect()
+}
+
+/// The B10 life (the 10 % quantile, type 7) and its distribution-free 95 % order-statistic
+/// interval; bounds `None` where the sample is too small.
+fn b10(values: &[f64]) -> [Option<f64>; 3] {
+    if values.is_empty() {
+        return [None; 3];
+    }
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let (lo, hi) = quantile_interval(sorted.len() as u64, 0.1, 0.95);
+    let at = |rank: Option<u64>| rank.map(|r| sorted[r as usize - 1]);
+    [Some(quantile_sorted(&sorted, 0.1)), at(lo), at(hi)]
+}
+
+/// `summary.parquet`: one row per numeric statistic (then the damages and lives named in
+/// `extra`): `statistic, count, n_null, n_censored, mean, sd (n − 1), min, max, q50, q90, q99,
+/// q999 (Hyndman–Fan type 7), mean_lo95, mean_hi95` (Student t), and for lives `b10,
+/// b10_lo95, b10_hi95`. Censored: `motor_recovery_time_s` not recovered by `t_to`.
+pub fn summary_table(rows: &Rows, extra: &[String]) -> Result<Table, OutputError> {
     let censored = rows
         .column("motor_recovery_censored")?
         .iter()
@@ -86,11 +112,17 @@ pub fn summary_table(rows: &Rows) -> Result<Table, OutputError> {
         .count() as i64;
     let mut names = Vec::new();
     let (mut count, mut n_null, mut n_censored) = (Vec::new(), Vec::new(), Vec::new());
-    let mut moments: [Vec<Option<f64>>; 11] = Default::default();
-    for name in NUMERIC_STATISTICS {
+    let mut moments: [Vec<Option<f64>>; 10] = Default::default();
+    let mut b10s: [Vec<Option<f64>>; 3] = Default::default();
+    let statistics: Vec<String> = NUMERIC_STATISTICS
+        .iter()
+        .map(|s| s.to_string())
+        .chain(extra.iter().cloned())
+        .collect();
+    for name in &statistics {
         let values: Vec<f64> = rows.column(name)?.into_iter().flatten().collect();
         let s = Summary::of(&values);
-        names.push(name.to_string());
+        names.push(name.clone());
         count.push(s.count as i64);
         n_null.push((rows.len() - s.count) as i64);
         n_censored.push(if name == "motor_recovery_time_s" { censored } else { 0 });
@@ -108,6 +140,14 @@ pub fn summary_table(rows: &Rows) -> Result<Table, OutputError> {
         ];
         for (slot, v) in moments.iter_mut().zip(fields) {
             slot.push(finite(v));
+        }
+        let life = if name.starts_with("life_h_") {
+            b10(&values)
+        } else {
+            [None; 3]
+        };
+        for (slot, v) in b10s.iter_mut().zip(life) {
+            slot.push(v);
         }
     }
     let mut t = Table::new();
@@ -128,6 +168,9 @@ pub fn summary_table(rows: &Rows) -> Result<Table, OutputError> {
         "mean_hi95",
     ];
     for (label, values) in labels.iter().zip(moments) {
+        t.push(*label, Column::OptF64(values));
+    }
+    for (label, values) in ["b10", "b10_lo95", "b10_hi95"].iter().zip(b10s) {
         t.push(*label, Column::OptF64(values));
     }
     Ok(t)
