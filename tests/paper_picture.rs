@@ -22,6 +22,7 @@ impl Run {
             steps,
             record_every: Some(1),
             max_compression: 1e-3,
+            fatigue: None,
             window: default_window(&p, steps),
         };
         Run {

@@ -40,6 +40,7 @@ fn deviation_form<T: drumdrive::model::real::Real>(p: &Params<f64>, steps: u64) 
         steps,
         record_every: Some(steps),
         max_compression: 1e-3,
+        fatigue: None,
         window: default_window(p, steps),
     };
     let s = run_case::<T>(&case, &mut |_| {}).unwrap().stats;

@@ -362,6 +362,7 @@ t_to = 0.04
         record_every: None,
         window: w,
         max_compression: 1e-3,
+        fatigue: None,
     };
     let stats = run_case::<f64>(&case, &mut |_| {}).unwrap().stats.finish();
     let peak = read_table(&out.join("instances/part-0-of-1.parquet"))
