@@ -1,4 +1,5 @@
-//! Backends that integrate the model: [`cpu`] is the f64 reference (rayon across instances).
-//! The WGSL twins of its files live in `shaders/` under the same names.
+//! Backends that integrate the model: [`cpu`] is the f64 reference (rayon across instances),
+//! [`gpu`] runs the WGSL twins of its files (`shaders/`, under the same names) through wgpu.
 
 pub mod cpu;
+pub mod gpu;

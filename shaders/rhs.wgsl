@@ -1,0 +1,182 @@
+// CPU twin: src/model/rhs.rs — the right-hand side of MODEL.md §6: every body's absolute
+// torque and acceleration from the deviations, the carrier's acceleration from its equation
+// of §3, then q̈j = αj − Kj·αc. One call evaluates the forces and the derivative together, so
+// the state at the end of a step is observed by the evaluation that starts the next step.
+
+/// Forces, torques and the state derivative at one instant; `Eval`.
+struct Eval {
+    // Motor speed Θ̇m = Km·ωc + q̇m and drum speed Θ̇d = ωc + q̇d, rad/s.
+    omega_m: real,
+    omega_d: real,
+    slip: real,
+    // Electromagnetic torque Mm, sun- and carrier-shaft torques Ts, Tc, drum load Md, N·m.
+    motor_torque: real,
+    sun_torque: real,
+    carrier_torque: real,
+    drum_load: real,
+    // Stator current (isd, isq) of the d-q model, A (zero for steady-state motors).
+    isd: real,
+    isq: real,
+    // ΣFE and ΣFI over planets 1…N in order, N.
+    sum_sp: real,
+    sum_pr: real,
+    sp: array<MeshState, 8>,
+    pr: array<MeshState, 8>,
+    deriv: Vector,
+}
+
+/// Sets component `i` of `v`.
+fn set_component(v: ptr<function, Vector>, i: u32, value: real) {
+    (*v)[i >> 2u][i & 3u] = value;
+}
+
+/// Evaluates the model at state `(phi_int, y)` and stage time `time`, the load from pulse
+/// `cursor` on (MODEL.md §2–§6); `evaluate`.
+fn evaluate(p: InstanceParams, phi_int: i32, y: Vector, time: StageTime, cursor: u32) -> Eval {
+    let m = p.mech;
+    let omega_c = component(y, OMEGA_C);
+    let q_m = component(y, q_index(QM));
+    let q_s = component(y, q_index(QS));
+    let q_r = component(y, q_index(QR));
+    let q_d = component(y, q_index(QD));
+    let qd_m = component(y, qdot_index(QM));
+    let qd_s = component(y, qdot_index(QS));
+    let qd_r = component(y, qdot_index(QR));
+    let qd_d = component(y, qdot_index(QD));
+
+    // Shafts (MODEL.md §4, §6): sun twist qm/imp − qs, drum twist −qd.
+    let sun_torque = m.k_mpe * (q_m / m.i_mp - q_s) + m.c_mpe * (qd_m / m.i_mp - qd_s);
+    let carrier_torque = -(m.k_pd * q_d + m.c_pd * qd_d);
+
+    // Motor (MODEL.md §1).
+    let omega_m = m.km * omega_c + qd_m;
+    let slip = (p.motor.omega_s - omega_m) / p.motor.omega_s;
+    var deriv: Vector;
+    var motor_torque: real;
+    var is = vec2<real>(real(0), real(0));
+    if (p.motor.kind == MOTOR_DQ) {
+        let psi = vec4<real>(
+            component(y, flux_index(0u)),
+            component(y, flux_index(1u)),
+            component(y, flux_index(2u)),
+            component(y, flux_index(3u)),
+        );
+        let rates = dq_derivatives(p.motor, psi, omega_m);
+        set_component(&deriv, flux_index(0u), rates.dpsi.x);
+        set_component(&deriv, flux_index(1u), rates.dpsi.y);
+        set_component(&deriv, flux_index(2u), rates.dpsi.z);
+        set_component(&deriv, flux_index(3u), rates.dpsi.w);
+        motor_torque = rates.torque;
+        is = stator_currents(p.motor, psi);
+    } else {
+        motor_torque = steady_torque(p.motor, slip);
+    }
+
+    // Meshes (MODEL.md §2, §3, §6).
+    var sp: array<MeshState, 8>;
+    var pr: array<MeshState, 8>;
+    var sum_e = real(0);
+    var sum_i = real(0);
+    var planet_torque: array<real, 8>;
+    let y_phi = component(y, PHI);
+    let sun_base = p.teeth_base;
+    let ring_base = sun_base + p.zs;
+    let planet_sun_base = ring_base + p.zr;
+    let planet_ring_base = planet_sun_base + p.planets * p.zp;
+    for (var n = 0u; n < p.planets; n++) {
+        let qp = component(y, q_index(QP + n));
+        let qdp = component(y, qdot_index(QP + n));
+        let delta_e = m.rbs * q_s + m.rbp * qp;
+        let rate_e = m.rbs * qd_s + m.rbp * qdp;
+        let pos_e = MeshPosition(
+            phi_int,
+            y_phi + m.zs_2pi * q_s + p.gamma_s[n],
+            sun_base,
+            p.zs,
+            p.sun_offset[n],
+            planet_sun_base + n * p.zp,
+            p.zp,
+            0,
+        );
+        sp[n] = evaluate_mesh(p.sp, pos_e, delta_e, rate_e);
+        let delta_i = m.rbr * q_r - m.rbp * qp;
+        let rate_i = m.rbr * qd_r - m.rbp * qdp;
+        let pos_i = MeshPosition(
+            phi_int,
+            y_phi - m.zp_2pi * qp + p.gamma_r[n],
+            planet_ring_base + n * p.zp,
+            p.zp,
+            p.planet_ring_offset,
+            ring_base,
+            p.zr,
+            p.ring_offset[n],
+        );
+        pr[n] = evaluate_mesh(p.pr, pos_i, delta_i, rate_i);
+        sum_e += sp[n].force;
+        sum_i += pr[n].force;
+        planet_torque[n] = m.rbp * (pr[n].force - sp[n].force);
+    }
+
+    // Drum load (MODEL.md §5).
+    let load = drum_load(p, phi_int, y, time, cursor);
+
+    // Absolute torques and accelerations (MODEL.md §3, §4), then q̈ = α − K·αc (§6).
+    let alpha_c = (m.rc_cos * (sum_e + sum_i) - carrier_torque) / m.j_carrier;
+    let alpha_m = (motor_torque - sun_torque / m.i_mp) / m.j_mpe;
+    let alpha_s = (sun_torque - m.rbs * sum_e) / m.j_s;
+    let alpha_r = (-m.rbr * sum_i - m.k_ring * q_r - m.c_ring * qd_r) / m.j_r;
+    let alpha_d = (carrier_torque - load) / m.j_d;
+
+    set_component(&deriv, PHI, m.zr_2pi * omega_c);
+    set_component(&deriv, OMEGA_C, alpha_c);
+    // q̇ → the derivatives of q: components Q0 + j ← Q0 + NQ + j, j = 0 … NQ − 1, as whole
+    // vec4s (NQ = 12 is three of them); planets past N have q̇ = 0 and stay at rest.
+    deriv[0] = vec4<real>(deriv[0].x, deriv[0].y, y[3].z, y[3].w);
+    deriv[1] = y[4];
+    deriv[2] = y[5];
+    deriv[3] = vec4<real>(y[6].x, y[6].y, deriv[3].z, deriv[3].w);
+    set_component(&deriv, qdot_index(QM), alpha_m - m.km * alpha_c);
+    set_component(&deriv, qdot_index(QS), alpha_s - m.ks * alpha_c);
+    set_component(&deriv, qdot_index(QR), alpha_r);
+    set_component(&deriv, qdot_index(QD), alpha_d - alpha_c);
+    for (var n = 0u; n < p.planets; n++) {
+        set_component(&deriv, qdot_index(QP + n), planet_torque[n] / m.j_p - m.kp * alpha_c);
+    }
+
+    return Eval(
+        omega_m,
+        omega_c + qd_d,
+        slip,
+        motor_torque,
+        sun_torque,
+        carrier_torque,
+        load,
+        is.x,
+        is.y,
+        sum_e,
+        sum_i,
+        sp,
+        pr,
+        deriv,
+    );
+}
+
+/// `Md = M0·h(t)·(ωd0/max(ωd, 0.05·ωd0))^β + M0·apick·sin(npick·θd)` (MODEL.md §5), with the
+/// drum angle `θd = 2π·Φ/zr + qd` formed from Φ's integer part reduced modulo zr first. The
+/// power is taken in f32 (there is none in f64); the sine is `sin_cos_turns`. `drum_load`.
+fn drum_load(p: InstanceParams, phi_int: i32, y: Vector, time: StageTime, cursor: u32) -> real {
+    let l = p.load;
+    let base = l.m0 * hardness(l, cursor, time);
+    var speed_factor = real(1);
+    if (l.beta != real(0)) {
+        let omega_d = component(y, OMEGA_C) + component(y, qdot_index(QD));
+        speed_factor = real(pow(f32(l.omega_d0 / max(omega_d, l.omega_floor)), f32(l.beta)));
+    }
+    var ripple = real(0);
+    if (l.pick != real(0)) {
+        let cycles = real(rem_euclid(phi_int, u32(l.zr))) + component(y, PHI);
+        let theta_d = p.mech.two_pi_zr * cycles + component(y, q_index(QD));
+        ripple = l.pick * sin_cos_turns(l.n_pick * theta_d * INV_TWO_PI).x;
+    }
+    return base * speed_factor + ripple;
+}

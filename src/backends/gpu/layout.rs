@@ -1,0 +1,441 @@
+//! Host twins of the WGSL buffer structs: `#[repr(C)]`, `Pod`, generic over the shader
+//! precision, field for field as in `shaders/*.wgsl` (each struct names its file). The test
+//! `tests/gpu.rs` checks every size and member offset against the assembled module by
+//! reflection ([`mismatches`]).
+
+use crate::model::real::Real;
+use bytemuck::Pod;
+use std::mem::{offset_of, size_of};
+
+/// The precision a shader runs in: `f32` or `f64` (`alias real` in `shaders/real.wgsl`).
+pub trait GpuReal: Real + Pod {
+    /// The WGSL type name.
+    const WGSL: &'static str;
+}
+
+impl GpuReal for f32 {
+    const WGSL: &'static str = "f32";
+}
+
+impl GpuReal for f64 {
+    const WGSL: &'static str = "f64";
+}
+
+/// A host struct's size and member offsets, bytes, and the name of its WGSL twin.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct HostLayout {
+    pub wgsl: &'static str,
+    pub size: usize,
+    pub fields: Vec<(&'static str, usize)>,
+}
+
+/// Size of a `Pod` type (a compile-time check that a field is `Pod`).
+const fn pod_size<T: Pod>() -> usize {
+    size_of::<T>()
+}
+
+/// Defines a `#[repr(C)]` buffer struct (generic over `R: GpuReal` when written `Name<R>`),
+/// implements `Pod` for it after checking at compile time, in both precisions, that it has
+/// no padding, and gives its [`HostLayout`].
+macro_rules! gpu_struct {
+    ($(#[$doc:meta])* $name:ident<R> { $($(#[$fdoc:meta])* $field:ident: $ty:ty,)* }) => {
+        $(#[$doc])*
+        #[repr(C)]
+        #[derive(Debug, Clone, Copy, PartialEq, Default)]
+        pub struct $name<R: GpuReal> {
+            $($(#[$fdoc])* pub $field: $ty,)*
+        }
+        // SAFETY: `repr(C)`, every field `Pod` (`pod_size` demands it), no padding (asserted
+        // below for both precisions).
+        unsafe impl<R: GpuReal> bytemuck::Zeroable for $name<R> {}
+        unsafe impl<R: GpuReal> bytemuck::Pod for $name<R> {}
+        impl<R: GpuReal> $name<R> {
+            const FIELD_BYTES: usize = 0 $(+ pod_size::<$ty>())*;
+            /// Size and member offsets, and the WGSL twin's name.
+            pub fn layout() -> HostLayout {
+                HostLayout {
+                    wgsl: stringify!($name),
+                    size: size_of::<Self>(),
+                    fields: vec![$((stringify!($field), offset_of!(Self, $field)),)*],
+                }
+            }
+        }
+        const _: () = assert!(
+            $name::<f32>::FIELD_BYTES == size_of::<$name<f32>>()
+                && $name::<f64>::FIELD_BYTES == size_of::<$name<f64>>(),
+            concat!(stringify!($name), " has padding")
+        );
+    };
+    ($(#[$doc:meta])* $name:ident { $($(#[$fdoc:meta])* $field:ident: $ty:ty,)* }) => {
+        $(#[$doc])*
+        #[repr(C)]
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, bytemuck::Pod, bytemuck::Zeroable)]
+        pub struct $name {
+            $($(#[$fdoc])* pub $field: $ty,)*
+        }
+        impl $name {
+            /// Size and member offsets, and the WGSL twin's name.
+            pub fn layout() -> HostLayout {
+                HostLayout {
+                    wgsl: stringify!($name),
+                    size: size_of::<Self>(),
+                    fields: vec![$((stringify!($field), offset_of!(Self, $field)),)*],
+                }
+            }
+        }
+    };
+}
+
+gpu_struct! {
+    /// `shaders/params.wgsl`: constants of the mechanics (MODEL.md §3, §4, §6).
+    Mechanics<R> {
+        i_mp: R,
+        km: R,
+        ks: R,
+        kp: R,
+        rbs: R,
+        rbp: R,
+        rbr: R,
+        rc_cos: R,
+        j_mpe: R,
+        j_s: R,
+        j_p: R,
+        j_r: R,
+        j_carrier: R,
+        j_d: R,
+        k_mpe: R,
+        c_mpe: R,
+        k_pd: R,
+        c_pd: R,
+        k_ring: R,
+        c_ring: R,
+        zs_2pi: R,
+        zp_2pi: R,
+        zr_2pi: R,
+        two_pi_zr: R,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/params.wgsl`: the motor law (MODEL.md §1); `kind` is one of the `MOTOR_*`
+    /// constants.
+    MotorLaw<R> {
+        omega_s: R,
+        sk_stall: R,
+        c: R,
+        rth: R,
+        rr: R,
+        x: R,
+        mk: R,
+        sk: R,
+        u_sd: R,
+        rs: R,
+        omega_e: R,
+        p: R,
+        lr_d: R,
+        lm_d: R,
+        ls_d: R,
+        u: R,
+        xls: R,
+        xlr: R,
+        xm: R,
+        kind: u32,
+        has_currents: u32,
+    }
+}
+
+/// `MotorLaw::kind` of the circuit motor (`MOTOR_CIRCUIT` in `shaders/params.wgsl`).
+pub const MOTOR_CIRCUIT: u32 = 0;
+/// `MotorLaw::kind` of the Kloss motor.
+pub const MOTOR_KLOSS: u32 = 1;
+/// `MotorLaw::kind` of the d-q motor.
+pub const MOTOR_DQ: u32 = 2;
+
+gpu_struct! {
+    /// `shaders/params.wgsl`: one mesh kind (MODEL.md §2).
+    MeshLaw<R> {
+        inv_eps: R,
+        k_hat: R,
+        k_mean: R,
+        shape_a: R,
+        relief: R,
+        c_mesh: R,
+        c_over_k: R,
+        backlash: R,
+        pairs: u32,
+        has_backlash: u32,
+        mean_variant: u32,
+        pad: u32,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/params.wgsl`: drum load constants and the instance's slice of the pulse
+    /// buffer (MODEL.md §5).
+    LoadLaw<R> {
+        m0: R,
+        beta: R,
+        omega_d0: R,
+        omega_floor: R,
+        pick: R,
+        n_pick: R,
+        zr: i32,
+        pulse_first: u32,
+        pulse_count: u32,
+        pad: u32,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/params.wgsl`: the references the statistics accumulate deviations from.
+    StatReference<R> {
+        motor_speed: R,
+        drum_speed: R,
+        motor_torque: R,
+        sun_torque: R,
+        force: R,
+        current_amp: R,
+        isd: R,
+        pad: R,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/params.wgsl`: one instance's parameters.
+    InstanceParams<R> {
+        mech: Mechanics<R>,
+        motor: MotorLaw<R>,
+        sp: MeshLaw<R>,
+        pr: MeshLaw<R>,
+        load: LoadLaw<R>,
+        reference: StatReference<R>,
+        gamma_s: [R; 8],
+        gamma_r: [R; 8],
+        max_compression: R,
+        dt: R,
+        sun_offset: [i32; 8],
+        ring_offset: [i32; 8],
+        planet_ring_offset: i32,
+        planets: u32,
+        zs: u32,
+        zp: u32,
+        zr: u32,
+        teeth_base: u32,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/mesh.wgsl`: one tooth's profile error `pt + a·sin 2πξ + b·cos 2πξ`, m.
+    ToothError<R> {
+        pt: R,
+        a: R,
+        b: R,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/load.wgsl`: one pulse, its corners as (step, fraction of a step).
+    Pulse<R> {
+        start_frac: R,
+        end_frac: R,
+        tau_steps: R,
+        amplitude: R,
+        start_step: i32,
+        end_step: i32,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/state.wgsl`: Φ = cycles + (hi·2³² + lo)·2⁻⁶⁴ mesh cycles.
+    Phase {
+        cycles: i32,
+        hi: u32,
+        lo: u32,
+    }
+}
+
+/// `InstanceState::status` while integrating (`RUNNING` in `shaders/state.wgsl`).
+pub const RUNNING: u32 = 0;
+/// `InstanceState::status` after divergence at state `n`.
+pub const DIVERGED: u32 = 1;
+/// `InstanceState::status` after a dispatch that ended early.
+pub const SHORT: u32 = 2;
+
+gpu_struct! {
+    /// `shaders/state.wgsl`: one instance's integration state between dispatches; `y` in the
+    /// layout of `MAX_PLANETS` planets.
+    InstanceState<R> {
+        y: [[R; 4]; 8],
+        phase: Phase,
+        n: u32,
+        pulse_cursor: u32,
+        status: u32,
+        dispatches: u32,
+        short_completed: u32,
+        short_expected: u32,
+        pad: [u32; 7],
+    }
+}
+
+gpu_struct! {
+    /// `shaders/instance.wgsl`: the statistics window, state indices.
+    Window {
+        n_pre: u32,
+        n_from: u32,
+        n_to: u32,
+        pad: u32,
+    }
+}
+
+/// `Extreme::step` and the other step fields before any value (`NONE` in
+/// `shaders/instance.wgsl`).
+pub const NONE: u32 = u32::MAX;
+
+gpu_struct! {
+    /// `shaders/instance.wgsl`: a running maximum or minimum.
+    Extreme<R> {
+        value: R,
+        step: u32,
+        index: u32,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/instance.wgsl`: sums of deviations over the steady reference.
+    SteadySums<R> {
+        motor_speed: R,
+        drum_speed: R,
+        motor_torque: R,
+        sun_torque: R,
+        sp_force: R,
+        pr_force: R,
+        current_amp: R,
+        isd: R,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/instance.wgsl`: a mesh as the separation count last saw it.
+    Tracker {
+        cycle: i32,
+        contact: u32,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/instance.wgsl`: one instance's statistics being accumulated.
+    Accumulator<R> {
+        steady: SteadySums<R>,
+        peak_sp: Extreme<R>,
+        peak_pr: Extreme<R>,
+        min_motor_speed: Extreme<R>,
+        min_drum_speed: Extreme<R>,
+        peak_motor_torque: Extreme<R>,
+        peak_sun_torque: Extreme<R>,
+        peak_current_amp: Extreme<R>,
+        peak_isd: Extreme<R>,
+        steady_count: u32,
+        recovery_step: u32,
+        separations_sp: u32,
+        separations_pr: u32,
+        stall_step: u32,
+        trackers_valid: u32,
+        trackers_sp: [Tracker; 8],
+        trackers_pr: [Tracker; 8],
+    }
+}
+
+gpu_struct! {
+    /// `shaders/step.wgsl`: what one dispatch does (the uniform buffer).
+    Control {
+        window: Window,
+        count: u32,
+        steps_per_dispatch: u32,
+        n_stop: u32,
+        record_every: u32,
+        row_base: u32,
+        row_count: u32,
+        probe_passes: u32,
+        pad: u32,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/observe.wgsl`: one recorded row of a time series.
+    ObservationRow<R> {
+        motor_speed: R,
+        drum_speed: R,
+        motor_torque: R,
+        drum_load: R,
+        sun_torque: R,
+        carrier_torque: R,
+        slip: R,
+        isd: R,
+        isq: R,
+        pad: R,
+        sp: [R; 8],
+        pr: [R; 8],
+    }
+}
+
+/// Every host struct shared with the shaders, in precision `R`.
+pub fn host_layouts<R: GpuReal>() -> Vec<HostLayout> {
+    vec![
+        Mechanics::<R>::layout(),
+        MotorLaw::<R>::layout(),
+        MeshLaw::<R>::layout(),
+        LoadLaw::<R>::layout(),
+        StatReference::<R>::layout(),
+        InstanceParams::<R>::layout(),
+        ToothError::<R>::layout(),
+        Pulse::<R>::layout(),
+        Phase::layout(),
+        InstanceState::<R>::layout(),
+        Window::layout(),
+        Extreme::<R>::layout(),
+        SteadySums::<R>::layout(),
+        Tracker::layout(),
+        Accumulator::<R>::layout(),
+        Control::layout(),
+        ObservationRow::<R>::layout(),
+    ]
+}
+
+/// How the WGSL struct named `host.wgsl` in `module` differs from `host`: its size (naga's
+/// [`naga::proc::Layouter`], which is also the array stride here since WGSL rounds a
+/// struct's size up to its alignment), its member names, order and offsets. Empty when they
+/// agree.
+pub fn mismatches(module: &naga::Module, host: &HostLayout) -> Vec<String> {
+    let mut layouter = naga::proc::Layouter::default();
+    if let Err(e) = layouter.update(module.to_ctx()) {
+        return vec![format!("layout of the module: {e}")];
+    }
+    let Some((handle, ty)) = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(host.wgsl)) else {
+        return vec![format!("no WGSL struct {}", host.wgsl)];
+    };
+    let naga::TypeInner::Struct { members, .. } = &ty.inner else {
+        return vec![format!("WGSL type {} is not a struct", host.wgsl)];
+    };
+    let mut out = Vec::new();
+    let layout = &layouter[handle];
+    if layout.to_stride() as usize != host.size || layout.size as usize != host.size {
+        out.push(format!(
+            "{}: WGSL size {} (stride {}), host size {}",
+            host.wgsl,
+            layout.size,
+            layout.to_stride(),
+            host.size
+        ));
+    }
+    let wgsl: Vec<(&str, usize)> = members
+        .iter()
+        .map(|m| (m.name.as_deref().unwrap_or("?"), m.offset as usize))
+        .collect();
+    if wgsl != host.fields {
+        out.push(format!(
+            "{}: WGSL members {wgsl:?}, host fields {:?}",
+            host.wgsl, host.fields
+        ));
+    }
+    out
+}
