@@ -1,0 +1,483 @@
+//! The GPU backend against the CPU reference, on whatever adapter there is (lavapipe in CI).
+//! Without an adapter the GPU tests print a notice and pass, unless `CI` or
+//! `DRUMDRIVE_REQUIRE_GPU=1` is set: then they fail. The shader validation and layout test
+//! needs no GPU.
+
+mod common;
+
+use drumdrive::backends::cpu::Integrator;
+use drumdrive::backends::gpu::layout::{host_layouts, mismatches, GpuReal};
+use drumdrive::backends::gpu::shaders::{assembled_prefix, source, validate, SHADER_FILES};
+use drumdrive::backends::gpu::{list_adapters, AdapterChoice, GpuContext, GpuError, GpuStudyRunner, Precision, Tuning};
+use drumdrive::model::design::{Design, MotorModel, PulseDesign, StiffnessModel, TorqueTable};
+use drumdrive::model::initial::{initial_state, Start};
+use drumdrive::model::teeth::ToothRecords;
+use drumdrive::run::{run_case, Case, Fate};
+use drumdrive::stats::instance::{StatRecord, Window};
+use drumdrive::study::inputs::InstanceInputs;
+use drumdrive::study::outcome::{instance_params, run_instance, InstanceFate, InstanceResult, Integration};
+use std::sync::OnceLock;
+
+const DT: f64 = 5e-6;
+
+// ---------------------------------------------------------------------------------------
+// (a) Validation and layout, no GPU needed.
+
+fn layouts_agree<R: GpuReal>(module: &naga::Module) {
+    let errors: Vec<String> = host_layouts::<R>().iter().flat_map(|h| mismatches(module, h)).collect();
+    assert!(errors.is_empty(), "{} layouts differ:\n{}", R::WGSL, errors.join("\n"));
+}
+
+#[test]
+fn every_shader_validates_and_every_struct_matches_its_host_twin() {
+    for precision in [Precision::F32, Precision::F64] {
+        // Each file with the files it builds on, then the whole module.
+        for files in 1..=SHADER_FILES.len() {
+            let text = assembled_prefix(precision, files);
+            if let Err(e) = validate(&text, precision) {
+                panic!("{} ({precision:?}) does not validate:\n{e}", SHADER_FILES[files - 1].0);
+            }
+        }
+        let module = validate(&source(precision), precision).unwrap();
+        match precision {
+            Precision::F32 => layouts_agree::<f32>(&module),
+            Precision::F64 => layouts_agree::<f64>(&module),
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// The device, shared by the tests of this binary.
+
+struct Gpu {
+    ctx: GpuContext,
+    f32: GpuStudyRunner,
+    f64: Option<GpuStudyRunner>,
+}
+
+fn gpu_required() -> bool {
+    std::env::var_os("CI").is_some() || std::env::var("DRUMDRIVE_REQUIRE_GPU").is_ok_and(|v| v == "1")
+}
+
+fn open() -> Result<Gpu, GpuError> {
+    let adapters = list_adapters();
+    let pick = adapters.iter().find(|a| !a.is_software).or(adapters.first());
+    let index = pick.map(|a| a.index).ok_or(GpuError::NoAdapter("any".into()))?;
+    let ctx = GpuContext::new(&AdapterChoice::Index(index))?;
+    let f32 = GpuStudyRunner::new(&ctx, Precision::F32, Tuning::default())?;
+    let f64 = match ctx.supports_f64() {
+        true => Some(GpuStudyRunner::new(&ctx, Precision::F64, Tuning::default())?),
+        false => None,
+    };
+    let info = ctx.adapter_info();
+    eprintln!(
+        "GPU tests on {} ({:?}, {:?}, driver {} {}), f64: {}",
+        info.name,
+        info.backend,
+        info.device_type,
+        info.driver,
+        info.driver_info,
+        f64.is_some()
+    );
+    Ok(Gpu { ctx, f32, f64 })
+}
+
+/// The shared device, or `None` (with a notice) where there is none and none is required.
+fn gpu() -> Option<&'static Gpu> {
+    static GPU: OnceLock<Option<Gpu>> = OnceLock::new();
+    GPU.get_or_init(|| match open() {
+        Ok(g) => Some(g),
+        Err(e) if gpu_required() => panic!("a GPU adapter is required (CI or DRUMDRIVE_REQUIRE_GPU=1): {e}"),
+        Err(e) => {
+            eprintln!("skipping the GPU tests: {e}");
+            None
+        }
+    })
+    .as_ref()
+}
+
+// ---------------------------------------------------------------------------------------
+// Instances built by hand from the baseline.
+
+fn inputs(instance: u64, design: Design) -> InstanceInputs {
+    InstanceInputs {
+        instance,
+        records: ToothRecords::from_design(&design),
+        design,
+        scalars: vec![],
+        inclusions: vec![],
+    }
+}
+
+/// A pulse of `amplitude` from step `start` for `width` steps, rise `tau` steps.
+fn pulse(start: f64, width: f64, tau: f64, amplitude: f64) -> PulseDesign {
+    PulseDesign {
+        t: start * DT,
+        w: width * DT,
+        a: amplitude,
+        tau: tau * DT,
+    }
+}
+
+/// Eight instances over the models and options: d-q, circuit and Kloss motors, mean and
+/// fluctuating stiffness, tip relief and backlash, speed exponent and pick ripple, an
+/// off-grid trapezoid, per-tooth errors, three planets, zero form errors.
+fn eight_instances() -> Vec<InstanceInputs> {
+    let base = || {
+        let mut d = common::baseline_design();
+        d.load.pulse = vec![pulse(1000.0, 500.0, 0.0, 1.0)];
+        d
+    };
+    let mut v = Vec::new();
+    v.push(base());
+    let mut d = base();
+    d.motor.model = MotorModel::Circuit;
+    v.push(d);
+    let mut d = base();
+    d.motor.model = MotorModel::Kloss;
+    d.planetary.stiffness = StiffnessModel::Mean;
+    v.push(d);
+    let mut d = base();
+    d.planetary.tip_relief = 0.1;
+    d.planetary.backlash = Some(5e-5);
+    d.load.pulse = vec![pulse(1000.0, 300.0, 0.0, 2.0)];
+    v.push(d);
+    let mut d = base();
+    d.load.beta = 1.0;
+    d.load.a_pick = 0.05;
+    d.load.n_pick = 36;
+    v.push(d);
+    let mut d = base();
+    d.load.pulse = vec![pulse(1000.3, 600.7, 150.25, 1.2), pulse(1400.5, 200.0, 0.0, 0.5)];
+    d.errors.f_pt = 2e-6;
+    d.errors.phi = 0.7;
+    d.errors.tooth.push(drumdrive::model::design::ToothError {
+        gear: drumdrive::model::design::Gear::Sun,
+        planet: None,
+        tooth: 3,
+        flank: None,
+        f_pt: Some(-4e-6),
+        f_fa: Some(3e-6),
+        phi: Some(1.1),
+    });
+    v.push(d);
+    let mut d = base();
+    d.planetary.n = 3;
+    d.motor.u *= 0.9;
+    v.push(d);
+    let mut d = base();
+    d.errors.f_fa = 0.0;
+    v.push(d);
+    v.into_iter().enumerate().map(|(i, d)| inputs(i as u64, d)).collect()
+}
+
+fn integration(steps: i64, n_from: i64, start: Start, max_compression: f64) -> Integration {
+    Integration {
+        dt: DT,
+        start,
+        window: Window::new(n_from, steps, DT),
+        max_compression,
+    }
+}
+
+fn cpu(inputs: &[InstanceInputs], how: &Integration) -> Vec<InstanceResult> {
+    inputs.iter().map(|i| run_instance::<f64>(i, how).unwrap()).collect()
+}
+
+// ---------------------------------------------------------------------------------------
+// (b) GPU against the CPU reference.
+
+/// One compared statistic: name, GPU and CPU values, relative tolerance and floor.
+struct Check {
+    name: &'static str,
+    rel: f64,
+    floor: f64,
+    get: fn(&StatRecord) -> Option<f64>,
+}
+
+const F32_CHECKS: [Check; 8] = [
+    Check {
+        name: "peak sp force",
+        rel: 1e-2,
+        floor: 100.0,
+        get: |s| s.peak_sp.map(|e| e.value),
+    },
+    Check {
+        name: "peak pr force",
+        rel: 1e-2,
+        floor: 100.0,
+        get: |s| s.peak_pr.map(|e| e.value),
+    },
+    Check {
+        name: "motor speed drop",
+        rel: 1e-2,
+        floor: 1e-3,
+        get: |s| s.motor_speed_drop,
+    },
+    Check {
+        name: "drum speed drop",
+        rel: 1e-2,
+        floor: 2e-5,
+        get: |s| s.drum_speed_drop,
+    },
+    Check {
+        name: "peak motor torque",
+        rel: 5e-3,
+        floor: 0.0,
+        get: |s| s.peak_motor_torque.map(|e| e.value),
+    },
+    Check {
+        name: "peak current",
+        rel: 5e-3,
+        floor: 0.1,
+        get: |s| s.peak_current_amp.map(|e| e.value),
+    },
+    Check {
+        name: "peak isd",
+        rel: 5e-3,
+        floor: 0.1,
+        get: |s| s.peak_isd.map(|e| e.value),
+    },
+    Check {
+        name: "separations",
+        rel: 2e-2,
+        floor: 2.0,
+        get: |s| Some((s.separations_sp + s.separations_pr) as f64),
+    },
+];
+
+/// Compares every instance's statistics; the relative tolerance `rel` overrides the checks'
+/// own (and drops their floors) when given. Returns the worst |g − c|/|c| per statistic.
+fn compare(gpu: &[InstanceResult], cpu: &[InstanceResult], rel: Option<&dyn Fn(usize) -> f64>) -> Vec<(String, f64)> {
+    assert_eq!(gpu.len(), cpu.len());
+    let mut worst: Vec<(String, f64)> = F32_CHECKS.iter().map(|c| (c.name.to_string(), 0.0)).collect();
+    for (k, (g, c)) in gpu.iter().zip(cpu).enumerate() {
+        assert_eq!(g.fate, c.fate, "instance {k}: fate");
+        assert_eq!(g.static_force, c.static_force);
+        let (Some(gs), Some(cs)) = (&g.stats, &c.stats) else {
+            assert_eq!(g.stats.is_some(), c.stats.is_some(), "instance {k}: statistics present");
+            continue;
+        };
+        assert_eq!(gs.stall_step.is_some(), cs.stall_step.is_some(), "instance {k}: stall");
+        for (check, w) in F32_CHECKS.iter().zip(&mut worst) {
+            let (gv, cv) = ((check.get)(gs), (check.get)(cs));
+            assert_eq!(gv.is_some(), cv.is_some(), "instance {k}: {} present", check.name);
+            let (Some(gv), Some(cv)) = (gv, cv) else { continue };
+            let (tol, floor) = match rel {
+                Some(f) => (f(k), 0.0),
+                None => (check.rel, check.floor),
+            };
+            let diff = (gv - cv).abs();
+            assert!(
+                diff <= tol * cv.abs() + floor,
+                "instance {k}: {} GPU {gv} CPU {cv} (|Δ| = {diff:e}, allowed {tol:e}·|c| + {floor})",
+                check.name
+            );
+            w.1 = w.1.max(if cv == 0.0 { diff } else { diff / cv.abs() });
+        }
+    }
+    worst
+}
+
+#[test]
+fn baseline_run_matches_the_cpu_reference_in_f32_and_f64() {
+    let Some(gpu) = gpu() else { return };
+    let inputs = eight_instances();
+    let how = integration(2000, 1000, Start::Loaded, 1e-3);
+    let reference = cpu(&inputs, &how);
+    let f32 = gpu.f32.run_chunk(&inputs, &how).unwrap();
+    let worst = compare(&f32, &reference, None);
+    eprintln!("f32 vs CPU f64, worst relative differences: {worst:?}");
+    let Some(runner) = &gpu.f64 else {
+        eprintln!("skipping the f64 comparison: the adapter lacks SHADER_F64");
+        return;
+    };
+    let f64 = runner.run_chunk(&inputs, &how).unwrap();
+    // 1e-9 where there are no form errors and no pick ripple (the last instance), else 1e-6.
+    let tol = |k: usize| if k == 7 { 1e-9 } else { 1e-6 };
+    let worst = compare(&f64, &reference, Some(&tol));
+    eprintln!("f64 vs CPU f64, worst relative differences: {worst:?}");
+}
+
+#[test]
+fn series_matches_the_cpu_reference() {
+    let Some(gpu) = gpu() else { return };
+    let input = &eight_instances()[0];
+    let how = integration(600, 300, Start::Loaded, 1e-3);
+    let p = instance_params(input, &how);
+    let initial = initial_state(&p, Start::Loaded).unwrap();
+    let case = Case {
+        params: &p,
+        initial,
+        steps: 600,
+        record_every: Some(100),
+        window: how.window,
+        max_compression: 1e-3,
+    };
+    let cpu = run_case::<f64>(&case, &mut |_| {}).unwrap();
+    let out = gpu.f32.run_series(&p, &initial, 600, 100, how.window, 1e-3).unwrap();
+    assert_eq!(out.fate, Fate::Completed);
+    assert_eq!(out.rows.len(), cpu.series.len());
+    let t = cpu.series.column("t_s").unwrap();
+    let speed = cpu.series.column("motor_speed_rad_s").unwrap();
+    let force = cpu.series.column("mesh_force_sp_1_n").unwrap();
+    let amp = cpu.series.column("stator_current_amp_a").unwrap();
+    for (k, row) in out.rows.iter().enumerate() {
+        assert_eq!(row.t, t[k]);
+        assert!((row.motor_speed - speed[k]).abs() <= 1e-4 * speed[k], "row {k}: speed");
+        assert!(
+            (row.sp[0] - force[k]).abs() <= 1e-2 * force[k] + 100.0,
+            "row {k}: force"
+        );
+        let c = row.currents.unwrap();
+        assert!((c.amp - amp[k]).abs() <= 5e-3 * amp[k] + 0.1, "row {k}: current");
+    }
+    let (g, c) = (out.stats, cpu.stats.finish());
+    assert!((g.peak_sp.unwrap().value - c.peak_sp.unwrap().value).abs() <= 1e-2 * c.peak_sp.unwrap().value + 100.0);
+}
+
+// ---------------------------------------------------------------------------------------
+// (c) Bitwise invariance under chunking and steps per dispatch.
+
+fn sixty_four_instances() -> Vec<InstanceInputs> {
+    (0..64)
+        .map(|i| {
+            let mut d = common::baseline_design();
+            let x = i as f64;
+            d.planetary.k_sp *= 1.0 + 0.004 * x;
+            d.load.m0 *= 1.0 + 0.003 * (x % 11.0);
+            d.errors.phi = 0.1 * x;
+            d.load.pulse = vec![pulse(150.0 + x, 100.0, 5.0 * (i % 3) as f64, 1.0)];
+            if i % 5 == 0 {
+                d.motor.model = MotorModel::Circuit;
+            }
+            inputs(100 + i, d)
+        })
+        .collect()
+}
+
+#[test]
+fn results_are_bitwise_identical_for_any_chunk_and_steps_per_dispatch() {
+    let Some(gpu) = gpu() else { return };
+    let inputs = sixty_four_instances();
+    let how = integration(400, 200, Start::Loaded, 1e-3);
+    let a = gpu.f32.with_tuning(Tuning {
+        chunk: Some(64),
+        steps_per_dispatch: Some(100),
+    });
+    let b = gpu.f32.with_tuning(Tuning {
+        chunk: Some(24),
+        steps_per_dispatch: Some(37),
+    });
+    let first = a.run_chunk(&inputs, &how).unwrap();
+    assert_eq!(
+        first,
+        b.run_chunk(&inputs, &how).unwrap(),
+        "chunk 64 × 100 vs chunk 24 × 37"
+    );
+    assert_eq!(first, a.run_chunk(&inputs, &how).unwrap(), "repeat run");
+    assert!(first.iter().all(|r| r.fate == InstanceFate::Completed));
+}
+
+// ---------------------------------------------------------------------------------------
+// (d) The step guard, (e) divergence, unsupported motors.
+
+#[test]
+fn a_dispatch_past_the_loop_budget_fails_the_step_guard() {
+    let Some(gpu) = gpu() else { return };
+    if !gpu.ctx.is_software() {
+        eprintln!("skipping the step-guard test: only software drivers (lavapipe) cap loops");
+        return;
+    }
+    let inputs: Vec<InstanceInputs> = eight_instances()
+        .into_iter()
+        .take(2)
+        .map(|mut i| {
+            i.instance += 40;
+            i
+        })
+        .collect();
+    let how = integration(3000, 1000, Start::Loaded, 1e-3);
+    let runner = gpu.f32.with_tuning(Tuning {
+        chunk: None,
+        steps_per_dispatch: Some(1_000_000),
+    });
+    match runner.run_chunk(&inputs, &how) {
+        Err(GpuError::StepGuard {
+            instance,
+            dispatch,
+            completed,
+            expected,
+        }) => {
+            assert_eq!((instance, dispatch, expected), (40, 0, 3000));
+            assert!(completed < expected);
+            eprintln!("step guard: instance {instance}, dispatch {dispatch}: {completed} of {expected} steps");
+        }
+        other => panic!("expected the step guard to fail, got {other:?}"),
+    }
+}
+
+#[test]
+fn divergence_is_reported_at_the_cpu_step() {
+    let Some(gpu) = gpu() else { return };
+    let runners = [Some(&gpu.f32), gpu.f64.as_ref()];
+    // An absurd bound: the loaded start's compression (23 µm) diverges at state 0.
+    let loaded = &eight_instances()[..2];
+    let how = integration(500, 100, Start::Loaded, 1e-9);
+    for runner in runners.iter().flatten() {
+        let got = runner.run_chunk(loaded, &how).unwrap();
+        assert!(got
+            .iter()
+            .all(|r| r.fate == InstanceFate::Diverged { step: 0 } && r.stats.is_none()));
+    }
+    // From the synchronous start the compressions grow from zero: a bound between the CPU's
+    // largest compressions at two consecutive states is crossed at the later one.
+    let input = &eight_instances()[0];
+    let sync = integration(500, 100, Start::Synchronous, 1e-3);
+    let p = instance_params(input, &sync);
+    let mut it = Integrator::new(&p, initial_state(&p, Start::Synchronous).unwrap());
+    let largest = |it: &Integrator<f64>| {
+        let e = it.eval();
+        e.sp[..p.planets]
+            .iter()
+            .chain(&e.pr[..p.planets])
+            .map(|m| m.compression.abs())
+            .fold(0.0, f64::max)
+    };
+    let mut history = vec![largest(&it)];
+    while *history.last().unwrap() <= 2e-6 {
+        it.step().unwrap();
+        history.push(largest(&it));
+    }
+    let k = history.len() - 1;
+    let bound = (history[k - 1] * history[k]).sqrt();
+    assert!(
+        history.iter().all(|m| (m / bound).ln().abs() > 1e-4),
+        "the bound is not clear of every state"
+    );
+    let how = Integration {
+        max_compression: bound,
+        ..sync
+    };
+    let expected = run_instance::<f64>(input, &how).unwrap().fate;
+    assert!(matches!(expected, InstanceFate::Diverged { .. }));
+    for runner in runners.iter().flatten() {
+        let got = runner.run_chunk(std::slice::from_ref(input), &how).unwrap();
+        assert_eq!(got[0].fate, expected, "{:?}", runner.precision());
+    }
+    eprintln!("divergence from the synchronous start at {expected:?} (bound {bound:e} m)");
+}
+
+#[test]
+fn table_motors_are_refused() {
+    let Some(gpu) = gpu() else { return };
+    let mut d = common::baseline_design();
+    d.motor.model = MotorModel::Table;
+    d.motor.table = Some(TorqueTable {
+        speed: vec![150.0, 157.0],
+        torque: vec![5000.0, 0.0],
+    });
+    let how = integration(100, 50, Start::Synchronous, 1e-3);
+    let got = gpu.f32.run_chunk(&[inputs(0, d)], &how);
+    assert_eq!(got, Err(GpuError::UnsupportedMotor("table")));
+}
