@@ -127,15 +127,18 @@ fn separation_events(last: Tracker, now: MeshState) -> u32 {
 /// `InstanceStats::record`.
 fn record(acc: Accumulator, w: Window, n: u32, o: Observed, e: Eval, p: InstanceParams) -> Accumulator {
     var a = acc;
+    // Meshes indexed by planet are read through variables (see `component`).
+    var sp = e.sp;
+    var pr = e.pr;
     var sep_sp = 0u;
     var sep_pr = 0u;
     for (var k = 0u; k < p.planets; k++) {
         if (a.trackers_valid != 0u) {
-            sep_sp += separation_events(a.trackers_sp[k], e.sp[k]);
-            sep_pr += separation_events(a.trackers_pr[k], e.pr[k]);
+            sep_sp += separation_events(a.trackers_sp[k], sp[k]);
+            sep_pr += separation_events(a.trackers_pr[k], pr[k]);
         }
-        a.trackers_sp[k] = Tracker(e.sp[k].cycle, e.sp[k].contact);
-        a.trackers_pr[k] = Tracker(e.pr[k].cycle, e.pr[k].contact);
+        a.trackers_sp[k] = Tracker(sp[k].cycle, sp[k].contact);
+        a.trackers_pr[k] = Tracker(pr[k].cycle, pr[k].contact);
     }
     a.trackers_valid = 1u;
     if (n >= w.n_pre && n < w.n_from) {
@@ -150,8 +153,8 @@ fn record(acc: Accumulator, w: Window, n: u32, o: Observed, e: Eval, p: Instance
         a.separations_pr += sep_pr;
     }
     for (var k = 0u; k < p.planets; k++) {
-        a.peak_sp = offer_max(a.peak_sp, e.sp[k].force, n, k);
-        a.peak_pr = offer_max(a.peak_pr, e.pr[k].force, n, k);
+        a.peak_sp = offer_max(a.peak_sp, sp[k].force, n, k);
+        a.peak_pr = offer_max(a.peak_pr, pr[k].force, n, k);
     }
     let speed = o.motor_speed - p.reference.motor_speed;
     if (lowers(a.min_motor_speed, speed)) {

@@ -32,17 +32,23 @@ fn set_component(v: ptr<function, Vector>, i: u32, value: real) {
 
 /// Evaluates the model at state `(phi_int, y)` and stage time `time`, the load from pulse
 /// `cursor` on (MODEL.md §2–§6); `evaluate`.
-fn evaluate(p: InstanceParams, phi_int: i32, y: Vector, time: StageTime, cursor: u32) -> Eval {
+fn evaluate(p: InstanceParams, phi_int: i32, y_in: Vector, time: StageTime, cursor: u32) -> Eval {
     let m = p.mech;
-    let omega_c = component(y, OMEGA_C);
-    let q_m = component(y, q_index(QM));
-    let q_s = component(y, q_index(QS));
-    let q_r = component(y, q_index(QR));
-    let q_d = component(y, q_index(QD));
-    let qd_m = component(y, qdot_index(QM));
-    let qd_s = component(y, qdot_index(QS));
-    let qd_r = component(y, qdot_index(QR));
-    let qd_d = component(y, qdot_index(QD));
+    // Arrays indexed by planet are read through variables (see `component`).
+    var y = y_in;
+    var gamma_s = p.gamma_s;
+    var gamma_r = p.gamma_r;
+    var sun_offset = p.sun_offset;
+    var ring_offset = p.ring_offset;
+    let omega_c = component(&y, OMEGA_C);
+    let q_m = component(&y, q_index(QM));
+    let q_s = component(&y, q_index(QS));
+    let q_r = component(&y, q_index(QR));
+    let q_d = component(&y, q_index(QD));
+    let qd_m = component(&y, qdot_index(QM));
+    let qd_s = component(&y, qdot_index(QS));
+    let qd_r = component(&y, qdot_index(QR));
+    let qd_d = component(&y, qdot_index(QD));
 
     // Shafts (MODEL.md §4, §6): sun twist qm/imp − qs, drum twist −qd.
     let sun_torque = m.k_mpe * (q_m / m.i_mp - q_s) + m.c_mpe * (qd_m / m.i_mp - qd_s);
@@ -56,10 +62,10 @@ fn evaluate(p: InstanceParams, phi_int: i32, y: Vector, time: StageTime, cursor:
     var is = vec2<real>(real(0), real(0));
     if (p.motor.kind == MOTOR_DQ) {
         let psi = vec4<real>(
-            component(y, flux_index(0u)),
-            component(y, flux_index(1u)),
-            component(y, flux_index(2u)),
-            component(y, flux_index(3u)),
+            component(&y, flux_index(0u)),
+            component(&y, flux_index(1u)),
+            component(&y, flux_index(2u)),
+            component(&y, flux_index(3u)),
         );
         let rates = dq_derivatives(p.motor, psi, omega_m);
         set_component(&deriv, flux_index(0u), rates.dpsi.x);
@@ -78,22 +84,22 @@ fn evaluate(p: InstanceParams, phi_int: i32, y: Vector, time: StageTime, cursor:
     var sum_e = real(0);
     var sum_i = real(0);
     var planet_torque: array<real, 8>;
-    let y_phi = component(y, PHI);
+    let y_phi = component(&y, PHI);
     let sun_base = p.teeth_base;
     let ring_base = sun_base + p.zs;
     let planet_sun_base = ring_base + p.zr;
     let planet_ring_base = planet_sun_base + p.planets * p.zp;
     for (var n = 0u; n < p.planets; n++) {
-        let qp = component(y, q_index(QP + n));
-        let qdp = component(y, qdot_index(QP + n));
+        let qp = component(&y, q_index(QP + n));
+        let qdp = component(&y, qdot_index(QP + n));
         let delta_e = m.rbs * q_s + m.rbp * qp;
         let rate_e = m.rbs * qd_s + m.rbp * qdp;
         let pos_e = MeshPosition(
             phi_int,
-            y_phi + m.zs_2pi * q_s + p.gamma_s[n],
+            y_phi + m.zs_2pi * q_s + gamma_s[n],
             sun_base,
             p.zs,
-            p.sun_offset[n],
+            sun_offset[n],
             planet_sun_base + n * p.zp,
             p.zp,
             0,
@@ -103,13 +109,13 @@ fn evaluate(p: InstanceParams, phi_int: i32, y: Vector, time: StageTime, cursor:
         let rate_i = m.rbr * qd_r - m.rbp * qdp;
         let pos_i = MeshPosition(
             phi_int,
-            y_phi - m.zp_2pi * qp + p.gamma_r[n],
+            y_phi - m.zp_2pi * qp + gamma_r[n],
             planet_ring_base + n * p.zp,
             p.zp,
             p.planet_ring_offset,
             ring_base,
             p.zr,
-            p.ring_offset[n],
+            ring_offset[n],
         );
         pr[n] = evaluate_mesh(p.pr, pos_i, delta_i, rate_i);
         sum_e += sp[n].force;
@@ -118,7 +124,7 @@ fn evaluate(p: InstanceParams, phi_int: i32, y: Vector, time: StageTime, cursor:
     }
 
     // Drum load (MODEL.md §5).
-    let load = drum_load(p, phi_int, y, time, cursor);
+    let load = drum_load(p, phi_int, &y, time, cursor);
 
     // Absolute torques and accelerations (MODEL.md §3, §4), then q̈ = α − K·αc (§6).
     let alpha_c = (m.rc_cos * (sum_e + sum_i) - carrier_torque) / m.j_carrier;
@@ -164,7 +170,7 @@ fn evaluate(p: InstanceParams, phi_int: i32, y: Vector, time: StageTime, cursor:
 /// `Md = M0·h(t)·(ωd0/max(ωd, 0.05·ωd0))^β + M0·apick·sin(npick·θd)` (MODEL.md §5), with the
 /// drum angle `θd = 2π·Φ/zr + qd` formed from Φ's integer part reduced modulo zr first. The
 /// power is taken in f32 (there is none in f64); the sine is `sin_cos_turns`. `drum_load`.
-fn drum_load(p: InstanceParams, phi_int: i32, y: Vector, time: StageTime, cursor: u32) -> real {
+fn drum_load(p: InstanceParams, phi_int: i32, y: ptr<function, Vector>, time: StageTime, cursor: u32) -> real {
     let l = p.load;
     let base = l.m0 * hardness(l, cursor, time);
     var speed_factor = real(1);

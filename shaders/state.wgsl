@@ -36,9 +36,10 @@ fn flux_index(k: u32) -> u32 {
     return Q0 + 2u * NQ + k;
 }
 
-/// Component `i` of `y`.
-fn component(y: Vector, i: u32) -> real {
-    return y[i >> 2u][i & 3u];
+/// Component `i` of `*y` (through a pointer: an array value indexed at run time would be
+/// copied to a temporary at every access).
+fn component(y: ptr<function, Vector>, i: u32) -> real {
+    return (*y)[i >> 2u][i & 3u];
 }
 
 /// The large phase Φ = cycles + (hi·2³² + lo)·2⁻⁶⁴ mesh cycles: an integer cycle count and a

@@ -102,9 +102,11 @@ fn state_nonfinite(y: Vector) -> bool {
 
 /// Whether a compression is beyond the bound or not finite (`run_case`).
 fn compression_exceeded(p: InstanceParams, e: Eval) -> bool {
+    var sp = e.sp;
+    var pr = e.pr;
     for (var k = 0u; k < p.planets; k++) {
-        let a = e.sp[k].compression;
-        let b = e.pr[k].compression;
+        let a = sp[k].compression;
+        let b = pr[k].compression;
         if (is_nonfinite(a) || is_nonfinite(b) || abs(a) > p.max_compression || abs(b) > p.max_compression) {
             return true;
         }
