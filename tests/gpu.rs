@@ -177,6 +177,7 @@ fn integration(steps: i64, n_from: i64, start: Start, max_compression: f64) -> I
         start,
         window: Window::new(n_from, steps, DT),
         max_compression,
+        fatigue: None,
     }
 }
 
@@ -313,6 +314,7 @@ fn series_matches_the_cpu_reference() {
         record_every: Some(100),
         window: how.window,
         max_compression: 1e-3,
+        fatigue: None,
     };
     let cpu = run_case::<f64>(&case, &mut |_| {}).unwrap();
     let out = gpu.f32.run_series(&p, &initial, 600, 100, how.window, 1e-3).unwrap();

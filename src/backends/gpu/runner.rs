@@ -208,6 +208,7 @@ impl GpuStudyRunner {
                     stats: None,
                     static_force,
                     dt: how.dt,
+                    fatigue: None,
                 });
                 continue;
             }
@@ -266,6 +267,7 @@ impl GpuStudyRunner {
                 stats: (fate == Fate::Completed).then(|| stat_record(acc, &m.packed.params.reference)),
                 static_force: m.static_force,
                 dt: how.dt,
+                fatigue: None,
             });
         }
         *group = Group::default();
