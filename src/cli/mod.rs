@@ -1,14 +1,19 @@
 //! The command-line front end: argument parsing (clap) and one module per command. Each
 //! command reads its inputs, calls the library, and reports; failures print one message and
-//! exit non-zero without leaving files behind.
+//! exit non-zero without leaving files behind (2 for adapter or device errors).
 
+mod adapters;
+mod backend;
 mod modes;
 mod progress;
 mod run;
 mod study;
+mod validate;
 
+use crate::backends::gpu::{GpuError, Tuning};
 use crate::study::engine::Shard;
-use clap::{Parser, Subcommand};
+use backend::{Backend, BackendArg, BackendError, PrecisionArg};
+use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -20,16 +25,37 @@ struct Cli {
     command: Command,
 }
 
+/// Which backend integrates.
+#[derive(Args, Clone)]
+struct BackendOptions {
+    /// `cpu` (the f64 reference), `gpu` (WGSL through wgpu) or `auto` (a hardware GPU if there
+    /// is one, else the CPU).
+    #[arg(long, value_enum, default_value = "cpu")]
+    backend: BackendArg,
+    /// GPU adapter: an index or a name fragment of `drumdrive adapters`.
+    #[arg(long)]
+    adapter: Option<String>,
+    /// Arithmetic: default f64 on the CPU, f32 on the GPU (f64 needs SHADER_F64).
+    #[arg(long, value_enum)]
+    precision: Option<PrecisionArg>,
+}
+
+impl BackendOptions {
+    fn backend(&self) -> Result<Backend, BackendError> {
+        Backend::new(self.backend, self.adapter.as_deref(), self.precision, Tuning::default())
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
-    /// Integrate one scenario and write DIR/timeseries.parquet.
+    /// Integrate one scenario and write DIR/timeseries.parquet (and spectra.parquet with [fatigue]).
     Run {
         /// Scenario file (TOML).
         scenario: PathBuf,
         /// Output directory (created if missing).
         #[arg(long)]
         out: PathBuf,
-        /// Replace an existing timeseries.parquet.
+        /// Replace existing output files.
         #[arg(long)]
         force: bool,
         /// Run instance K of the scenario's [study] exactly (same inputs, errors, inclusions)
@@ -39,13 +65,21 @@ enum Command {
         /// With --study-instance: the study's instance count (matters for lhs).
         #[arg(long, value_name = "N", requires = "study_instance")]
         instances: Option<u64>,
+        #[command(flatten)]
+        backend: BackendOptions,
+    },
+    /// Print the natural frequencies of the linearised system, the mesh frequency and the RK4
+    /// step limits.
+    Modes {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
     },
     /// Run the scenario's [study]: one Parquet row per instance plus summaries.
     Study {
         /// Scenario file (TOML) with a [study] section.
         scenario: PathBuf,
         /// Output directory: DIR/instances/part-K-of-N.parquet, DIR/summary.parquet,
-        /// DIR/exceedance.parquet.
+        /// DIR/exceedance.parquet (and DIR/spectra.parquet with [fatigue]).
         #[arg(long)]
         out: PathBuf,
         /// Override the study's instance count.
@@ -57,70 +91,91 @@ enum Command {
         /// Run only the instances i with i mod N = K, into part-K-of-N.parquet.
         #[arg(long, value_name = "K/N", value_parser = parse_shard)]
         shard: Option<Shard>,
-        /// Instances per chunk (one Parquet row group each).
-        #[arg(long, default_value_t = 256)]
-        chunk: usize,
+        /// Instances per chunk (one Parquet row group each); default 256 on the CPU, the
+        /// device's largest on the GPU.
+        #[arg(long)]
+        chunk: Option<usize>,
         /// Replace this shard's existing part file.
         #[arg(long)]
         force: bool,
+        #[command(flatten)]
+        backend: BackendOptions,
     },
     /// Check that all parts of a sharded study are present and write its summaries.
     Summarize {
         /// The study's output directory.
         dir: PathBuf,
     },
-    /// Print the natural frequencies of the linearised system, the mesh frequency and the RK4
-    /// step limits.
-    Modes {
-        /// Scenario file (TOML).
+    /// Run study instances 0…N−1 on the CPU reference and on the GPU and compare them
+    /// statistic by statistic. Exit 0 pass, 1 tolerance failure, 2 adapter or device error.
+    Validate {
+        /// Scenario file (TOML) with a [study] section.
         scenario: PathBuf,
+        /// Instances to compare.
+        #[arg(long, default_value_t = 256)]
+        instances: u64,
+        /// Shader arithmetic (default f32).
+        #[arg(long, value_enum)]
+        precision: Option<PrecisionArg>,
+        /// GPU adapter: an index or a name fragment of `drumdrive adapters`.
+        #[arg(long)]
+        adapter: Option<String>,
+        /// Also write the table as Parquet.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
+    /// List the GPU adapters wgpu finds.
+    Adapters,
 }
 
 /// Parses the command line and runs the command.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run {
-            scenario,
-            out,
-            force,
-            study_instance: None,
-            ..
-        } => run::run(&scenario, &out, force),
-        Command::Run {
-            scenario,
-            out,
-            force,
-            study_instance: Some(k),
-            instances,
-        } => run::run_study_instance(&scenario, &out, force, k, instances),
+        Command::Run { scenario, out, force, study_instance, instances, backend } => backend
+            .backend()
+            .map_err(anyhow::Error::from)
+            .and_then(|b| match study_instance {
+                None => run::run(&scenario, &out, force, &b),
+                Some(k) => run::run_study_instance(&scenario, &out, force, k, instances, &b),
+            }),
         Command::Modes { scenario } => modes::modes(&scenario),
-        Command::Study {
-            scenario,
-            out,
-            instances,
-            threads,
-            shard,
-            chunk,
-            force,
-        } => study::study(&study::StudyArgs {
-            scenario: &scenario,
-            out: &out,
-            instances,
-            threads,
-            shard: shard.unwrap_or(Shard::ALL),
-            chunk,
-            force,
-        }),
+        Command::Study { scenario, out, instances, threads, shard, chunk, force, backend } => {
+            backend.backend().map_err(anyhow::Error::from).and_then(|b| {
+                study::study(&study::StudyArgs {
+                    scenario: &scenario,
+                    out: &out,
+                    instances,
+                    threads,
+                    shard: shard.unwrap_or(Shard::ALL),
+                    chunk,
+                    force,
+                    backend: &b,
+                })
+            })
+        }
         Command::Summarize { dir } => study::summarize(&dir),
+        Command::Validate { scenario, instances, precision, adapter, out } => {
+            return validate::validate(&scenario, instances, precision, adapter.as_deref(), out.as_deref())
+        }
+        Command::Adapters => adapters::adapters(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {}", message(&e));
-            ExitCode::FAILURE
+            exit_code(&e)
         }
+    }
+}
+
+/// 2 for adapter and device errors, 1 otherwise.
+fn exit_code(e: &anyhow::Error) -> ExitCode {
+    let device = e.chain().any(|c| c.downcast_ref::<GpuError>().is_some() || c.downcast_ref::<BackendError>().is_some());
+    if device {
+        ExitCode::from(2)
+    } else {
+        ExitCode::FAILURE
     }
 }
 

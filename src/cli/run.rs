@@ -1,5 +1,6 @@
 //! `drumdrive run SCENARIO --out DIR`.
 
+use super::backend::Backend;
 use super::progress::steps_bar;
 use super::study;
 use crate::fatigue::instance::{FatigueConfig, FatigueRecord};
@@ -16,40 +17,61 @@ use crate::study::rows::{self, Row};
 use anyhow::Context;
 use std::path::Path;
 
-pub fn run(path: &Path, out: &Path, force: bool) -> anyhow::Result<()> {
+/// What a run produced, from either backend.
+struct Outcome {
+    fate: Fate,
+    series: TimeSeries,
+    stats: StatRecord,
+    fatigue: Option<FatigueRecord>,
+}
+
+pub fn run(path: &Path, out: &Path, force: bool, backend: &Backend) -> anyhow::Result<()> {
     let scenario = Scenario::from_path(path)?;
     let params = scenario.params();
     let steps = scenario.steps();
-    let fatigue = scenario
-        .fatigue()
-        .map(|f| f.config().expect("validated with the scenario"));
-    let case = Case {
-        params: &params,
-        initial: initial_state(&params, scenario.run().start)?,
-        steps,
-        record_every: Some(scenario.run().record_every),
-        window: default_window(&params, steps),
-        max_compression: DEFAULT_MAX_COMPRESSION,
-        // Without a study window, fatigue covers steps 1 … n_end (rows 1… of the series).
-        fatigue: fatigue.as_ref().map(|c| (c, Window::new(1, steps as i64, params.dt))),
-    };
+    let fatigue = scenario.fatigue().map(|f| f.config().expect("validated with the scenario"));
+    let window = default_window(&params, steps);
+    let initial = initial_state(&params, scenario.run().start)?;
+    let record_every = scenario.run().record_every;
     let target = out.join("timeseries.parquet");
     refuse_existing(&[&target, &out.join("spectra.parquet")], force)?;
     let bar = steps_bar(steps);
-    let output = run_case::<f64>(&case, &mut |k| bar.set_position(k))?;
+    let outcome = match backend {
+        Backend::Cpu => {
+            let case = Case {
+                params: &params,
+                initial,
+                steps,
+                record_every: Some(record_every),
+                window,
+                max_compression: DEFAULT_MAX_COMPRESSION,
+                // Without a study window, fatigue covers steps 1 … n_end (rows 1… of the series).
+                fatigue: fatigue.as_ref().map(|c| (c, Window::new(1, steps as i64, params.dt))),
+            };
+            let o = run_case::<f64>(&case, &mut |k| bar.set_position(k))?;
+            Outcome { fate: o.fate, stats: o.stats.finish(), series: o.series, fatigue: o.fatigue }
+        }
+        Backend::Gpu { runner, .. } => {
+            if fatigue.is_some() {
+                anyhow::bail!("fatigue spectra are computed on the CPU reference only for now; use --backend cpu");
+            }
+            let o = runner.run_series(&params, &initial, steps, record_every, window, DEFAULT_MAX_COMPRESSION)?;
+            let mut series = TimeSeries::new(params.planets, params.motor.has_currents);
+            o.rows.iter().for_each(|r| series.push(r));
+            Outcome { fate: o.fate, series, stats: o.stats, fatigue: None }
+        }
+    };
     bar.finish_and_clear();
-    if let Fate::Diverged { step } = output.fate {
-        anyhow::bail!(
-            "the integration diverged at t = {:.6} s (step {step}); nothing written",
-            step as f64 * params.dt
-        );
+    if let Fate::Diverged { step } = outcome.fate {
+        anyhow::bail!("the integration diverged at t = {:.6} s (step {step}); nothing written", step as f64 * params.dt);
     }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    write_table(&target, table(&output.series), &metadata(&scenario), force)?;
-    print_summary(&output.stats.finish(), output.stats.window, params.dt);
-    println!("wrote {} ({} rows)", target.display(), output.series.len());
-    if let (Some(config), Some(record)) = (fatigue, &output.fatigue) {
-        write_spectra(out, config, record, &metadata(&scenario), force)?;
+    let meta = metadata(&scenario, backend);
+    write_table(&target, table(&outcome.series), &meta, force)?;
+    print_summary(&outcome.stats, window, params.dt);
+    println!("wrote {} ({} rows, {} backend, {})", target.display(), outcome.series.len(), backend.name(), backend.precision());
+    if let (Some(config), Some(record)) = (fatigue, &outcome.fatigue) {
+        write_spectra(out, config, record, &meta, force)?;
     }
     Ok(())
 }
@@ -94,7 +116,17 @@ fn write_spectra(
 
 /// `drumdrive run SCENARIO --study-instance K`: instance K of the study exactly, with its time
 /// series and `run_stats.parquet` (its study row, bit-equal on the CPU).
-pub fn run_study_instance(path: &Path, out: &Path, force: bool, k: u64, instances: Option<u64>) -> anyhow::Result<()> {
+pub fn run_study_instance(
+    path: &Path,
+    out: &Path,
+    force: bool,
+    k: u64,
+    instances: Option<u64>,
+    backend: &Backend,
+) -> anyhow::Result<()> {
+    if !matches!(backend, Backend::Cpu) {
+        anyhow::bail!("--study-instance reproduces a row of the CPU reference: use --backend cpu");
+    }
     let scenario = study::resolved_scenario(path, instances)?;
     let plan = StudyPlan::new(&scenario)?;
     if k >= plan.instances() {
@@ -109,7 +141,7 @@ pub fn run_study_instance(path: &Path, out: &Path, force: bool, k: u64, instance
     refuse_existing(&[&series_path, &stats_path, &out.join("spectra.parquet")], force)?;
     let (result, output) = integrate_instance::<f64>(&inputs, &how, Some(scenario.run().record_every))?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let meta = study::provenance(&scenario).metadata(&format!("instance {k}"));
+    let meta = study::provenance(&scenario, backend).metadata(&format!("instance {k}"));
     if let Some(output) = &output {
         write_table(&series_path, table(&output.series), &meta, force)?;
         print_summary(&output.stats.finish(), output.stats.window, scenario.run().dt);
@@ -129,15 +161,17 @@ pub fn run_study_instance(path: &Path, out: &Path, force: bool, k: u64, instance
 }
 
 /// Provenance written into every file's key-value metadata.
-pub fn metadata(scenario: &Scenario) -> Vec<(String, String)> {
-    vec![
+pub fn metadata(scenario: &Scenario, backend: &Backend) -> Vec<(String, String)> {
+    let mut meta = vec![
         ("drumdrive.scenario".into(), scenario.text().to_string()),
         ("drumdrive.version".into(), env!("CARGO_PKG_VERSION").to_string()),
-        ("drumdrive.backend".into(), "cpu".into()),
-        ("drumdrive.precision".into(), "f64".into()),
+        ("drumdrive.backend".into(), backend.name().to_string()),
+        ("drumdrive.precision".into(), backend.precision().to_string()),
         ("drumdrive.dt_s".into(), format!("{:e}", scenario.run().dt)),
         ("drumdrive.git_commit".into(), env!("DRUMDRIVE_GIT_COMMIT").to_string()),
-    ]
+    ];
+    meta.extend(backend.metadata());
+    meta
 }
 
 fn table(series: &TimeSeries) -> Table {

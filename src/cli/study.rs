@@ -5,7 +5,9 @@ use crate::output::parquet::{column_names, read_column, read_table, write_table,
 use crate::output::spectra::SpectraTotals;
 use crate::scenario::study::{Threshold, ThresholdOp};
 use crate::scenario::Scenario;
-use crate::study::engine::{run_study, Execution, Shard};
+use super::backend::Backend;
+use crate::study::engine::{run_study, Execution, Shard, StudyBackend};
+use crate::study::provenance::DEVICE_KEYS;
 use crate::study::plan::StudyPlan;
 use crate::study::provenance::Provenance;
 use crate::study::summary::{exceedance_table, fatigue_statistics, summary_table, Rows};
@@ -21,8 +23,10 @@ pub struct StudyArgs<'a> {
     pub instances: Option<u64>,
     pub threads: Option<usize>,
     pub shard: Shard,
-    pub chunk: usize,
+    /// Instances per chunk; default 256 on the CPU, the device's largest on the GPU.
+    pub chunk: Option<usize>,
     pub force: bool,
+    pub backend: &'a Backend,
 }
 
 /// The scenario with `--instances` applied.
@@ -37,8 +41,8 @@ pub fn resolved_scenario(path: &Path, instances: Option<u64>) -> anyhow::Result<
     })
 }
 
-/// The study's provenance on the CPU reference.
-pub fn provenance(scenario: &Scenario) -> Provenance {
+/// The study's provenance on `backend`.
+pub fn provenance(scenario: &Scenario, backend: &Backend) -> Provenance {
     let study = scenario.study().expect("checked by resolved_scenario");
     Provenance {
         scenario: scenario.resolved_text(),
@@ -46,8 +50,9 @@ pub fn provenance(scenario: &Scenario) -> Provenance {
         design: study.design,
         instances: study.instances,
         dt: scenario.run().dt,
-        backend: "cpu".into(),
-        precision: "f64".into(),
+        backend: backend.name().into(),
+        precision: backend.precision().into(),
+        device: backend.metadata(),
     }
 }
 
@@ -55,7 +60,7 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<()> {
     let scenario = resolved_scenario(args.scenario, args.instances)?;
     let plan = StudyPlan::new(&scenario)?;
     let how = plan.integration();
-    let prov = provenance(&scenario);
+    let prov = provenance(&scenario, args.backend);
     let part = args.out.join("instances").join(args.shard.file_name());
     if part.exists() && !args.force {
         bail!("{} exists; pass --force to replace it", part.display());
@@ -66,14 +71,21 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<()> {
         threads: args
             .threads
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
-        chunk: args.chunk,
+        chunk: args.chunk.unwrap_or(match args.backend {
+            Backend::Cpu => 256,
+            Backend::Gpu { runner, .. } => runner.max_chunk(),
+        }),
         shard: args.shard,
     };
     let shard_text = format!("{}/{}", args.shard.k, args.shard.n);
     let mut writer = TableWriter::create(&part, &prov.metadata(&shard_text), args.force)?;
     let mine = args.shard.instances(plan.instances()).count() as u64;
     let bar = instances_bar(mine, how.window.n_to as u64);
-    let spectra = run_study(&plan, &how, &exec, &mut |t| Ok(writer.write(t)?), &mut |done| {
+    let backend = match args.backend {
+        Backend::Cpu => StudyBackend::Cpu,
+        Backend::Gpu { runner, .. } => StudyBackend::Gpu(runner),
+    };
+    let spectra = run_study(&plan, &how, &exec, &backend, &mut |t| Ok(writer.write(t)?), &mut |done| {
         bar.set_position(done)
     })?;
     bar.finish_and_clear();
@@ -239,9 +251,13 @@ pub fn summarize(out: &Path) -> anyhow::Result<()> {
         .get("drumdrive.scenario")
         .context("part 0 has no drumdrive.scenario metadata")?;
     let scenario = Scenario::from_toml_str(text, "drumdrive.scenario of part 0")?;
-    let mut prov = provenance(&scenario);
+    let mut prov = provenance(&scenario, &Backend::Cpu);
     prov.backend = metas[0].get("drumdrive.backend").cloned().unwrap_or(prov.backend);
     prov.precision = metas[0].get("drumdrive.precision").cloned().unwrap_or(prov.precision);
+    prov.device = DEVICE_KEYS
+        .iter()
+        .filter_map(|k| metas[0].get(*k).map(|v| (k.to_string(), v.clone())))
+        .collect();
     write_summaries(out, &parts, &scenario, &prov)?;
     merge_spectra(out, n, &scenario, &prov)
 }

@@ -313,9 +313,10 @@ macro_rules! real {
 /// Every real scalar parameter, in the order of the scenario file. Unit tags: `v` volt, `hz`
 /// hertz, `ohm`, `h` henry, `nm` N·m, `kgm2` kg·m², `nm_rad` N·m/rad, `nms_rad` N·m·s/rad,
 /// `n_m` N/m, `m` metre, `rad`, `kg`, `1` dimensionless (`planetary.gamma_rs` is in mesh
-/// cycles, also tagged `1`). Array elements (torque table points, tooth overrides, load pulses)
-/// are not scalar parameters.
-static REAL_PARAMETERS: [RealParameter; 41] = [
+/// cycles, also tagged `1`). The first load pulse's fields are `load.pulse1.t|w|a|tau` (when
+/// the scenario has a pulse); other array elements (torque table points, tooth overrides,
+/// further pulses) are not scalar parameters.
+static REAL_PARAMETERS: [RealParameter; 45] = [
     real!(motor.u, "v"),
     real!(motor.f, "hz"),
     real!(motor.rs, "ohm"),
@@ -357,6 +358,10 @@ static REAL_PARAMETERS: [RealParameter; 41] = [
     real!(load.m0, "nm"),
     real!(load.beta, "1"),
     real!(load.a_pick, "1"),
+    RealParameter { path: "load.pulse1.t", unit: "s", place: |d| d.load.pulse.first_mut().map(|p| &mut p.t) },
+    RealParameter { path: "load.pulse1.w", unit: "s", place: |d| d.load.pulse.first_mut().map(|p| &mut p.w) },
+    RealParameter { path: "load.pulse1.a", unit: "1", place: |d| d.load.pulse.first_mut().map(|p| &mut p.a) },
+    RealParameter { path: "load.pulse1.tau", unit: "s", place: |d| d.load.pulse.first_mut().map(|p| &mut p.tau) },
 ];
 
 fn real_parameter(path: &str) -> Option<&'static RealParameter> {

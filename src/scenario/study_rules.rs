@@ -309,7 +309,8 @@ impl Domain {
 /// The physical range of real parameter `path` (MODEL.md §1–§5, as stage 1 checks the
 /// scenario's own values): dampings, ζm, β, the pick ripple and the form deviation ≥ 0; the
 /// shape factor in [0, 1), tip relief in [0, 0.5], α in (0, π/2), contact ratios in
-/// [1, MAX_PAIRS); the pitch deviation, its phase and γrs anything; every other real parameter
+/// [1, MAX_PAIRS); the pitch deviation, its phase and γrs anything; the first pulse's start
+/// and rise time ≥ 0, its amplitude > −1; every other real parameter
 /// (inertias, stiffnesses, resistances, inductances, voltage, frequency, module, ratio, masses,
 /// loads, Kloss values, backlash) > 0.
 fn parameter_domain(path: &str) -> Domain {
@@ -321,6 +322,8 @@ fn parameter_domain(path: &str) -> Domain {
         "planetary.alpha" => Domain::closed(0.0, FRAC_PI_2).open_min().open_max(),
         "planetary.eps_sp" | "planetary.eps_pr" => Domain::closed(1.0, MAX_PAIRS as f64).open_max(),
         "planetary.gamma_rs" | "errors.f_pt" | "errors.phi" => Domain::ANY,
+        "load.pulse1.t" | "load.pulse1.tau" => Domain::NON_NEGATIVE,
+        "load.pulse1.a" => Domain::closed(-1.0, f64::INFINITY).open_min(),
         _ => Domain::POSITIVE,
     }
 }

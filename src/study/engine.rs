@@ -9,6 +9,7 @@
 use super::outcome::{run_instance, InstanceError, Integration};
 use super::plan::{PlanError, StudyPlan};
 use super::rows::{table, Row};
+use crate::backends::gpu::GpuStudyRunner;
 use crate::output::parquet::Table;
 use crate::output::spectra::SpectraTotals;
 use rayon::prelude::*;
@@ -60,6 +61,18 @@ pub enum StudyError {
     Output(#[from] crate::output::parquet::OutputError),
     #[error("cannot start {threads} worker threads: {message}")]
     Threads { threads: usize, message: String },
+    #[error(transparent)]
+    Gpu(#[from] crate::backends::gpu::GpuError),
+    #[error("fatigue spectra are computed on the CPU reference only for now; run this study with --backend cpu")]
+    FatigueOnGpu,
+}
+
+/// Which backend integrates the instances.
+pub enum StudyBackend<'a> {
+    /// The f64 CPU reference, instances of a chunk in parallel.
+    Cpu,
+    /// The WGSL backend, a chunk per call.
+    Gpu(&'a GpuStudyRunner),
 }
 
 /// How the work is split.
@@ -80,6 +93,7 @@ pub fn run_study(
     plan: &StudyPlan,
     how: &Integration,
     exec: &Execution,
+    backend: &StudyBackend,
     sink: &mut dyn FnMut(Table) -> Result<(), StudyError>,
     progress: &mut dyn FnMut(u64),
 ) -> Result<Option<SpectraTotals>, StudyError> {
@@ -90,26 +104,29 @@ pub fn run_study(
             threads: exec.threads,
             message: e.to_string(),
         })?;
+    if how.fatigue.is_some() && matches!(backend, StudyBackend::Gpu(_)) {
+        return Err(StudyError::FatigueOnGpu);
+    }
     let indices: Vec<u64> = exec.shard.instances(plan.instances()).collect();
     let mut done = 0;
     let window_s = (how.window.n_to - how.window.n_from) as f64 * how.dt;
     let mut spectra = how.fatigue.map(|c| SpectraTotals::new(c, window_s, false));
-    for chunk in indices.chunks(exec.chunk.max(1)) {
-        let rows: Vec<Row> = pool.install(|| {
-            chunk
-                .par_iter()
-                .map(|&i| {
-                    let inputs = plan.inputs(i)?;
-                    let result = run_instance::<f64>(&inputs, how)?;
-                    Ok(Row { inputs, result })
-                })
-                .collect::<Result<Vec<Row>, StudyError>>()
-        })?;
+    let chunk_size = match backend {
+        StudyBackend::Cpu => exec.chunk.max(1),
+        StudyBackend::Gpu(r) => exec.chunk.clamp(1, r.max_chunk()),
+    };
+    for chunk in indices.chunks(chunk_size) {
+        let inputs = pool.install(|| chunk.par_iter().map(|&i| plan.inputs(i)).collect::<Result<Vec<_>, _>>())?;
+        let results = match backend {
+            StudyBackend::Cpu => pool.install(|| {
+                inputs.par_iter().map(|x| run_instance::<f64>(x, how)).collect::<Result<Vec<_>, _>>()
+            })?,
+            StudyBackend::Gpu(runner) => runner.run_chunk(&inputs, how)?,
+        };
+        let rows: Vec<Row> = inputs.into_iter().zip(results).map(|(inputs, result)| Row { inputs, result }).collect();
         sink(table(&rows, plan.scalar_columns(), how.fatigue.as_ref()))?;
         if let Some(totals) = spectra.as_mut() {
-            rows.iter()
-                .filter_map(|r| r.result.fatigue.as_ref())
-                .for_each(|f| totals.add(f));
+            rows.iter().filter_map(|r| r.result.fatigue.as_ref()).for_each(|f| totals.add(f));
         }
         done += chunk.len() as u64;
         progress(done);

@@ -17,7 +17,13 @@ pub struct Provenance {
     pub backend: String,
     /// `"f64"` or `"f32"`.
     pub precision: String,
+    /// The GPU adapter, driver, wgpu version and shader hash ([`DEVICE_KEYS`]); empty on the CPU.
+    pub device: Vec<(String, String)>,
 }
+
+/// The keys a GPU run adds to the metadata.
+pub const DEVICE_KEYS: [&str; 4] =
+    ["drumdrive.adapter", "drumdrive.driver", "drumdrive.wgpu_version", "drumdrive.shader_hash"];
 
 /// The random-number generator named in the metadata.
 pub const RNG: &str = "philox4x32-10 keyed by (seed, fnv1a64(path)), counter = instance";
@@ -60,5 +66,8 @@ impl Provenance {
             kv("shard", shard.to_string()),
             kv("study_id", self.study_id()),
         ]
+        .into_iter()
+        .chain(self.device.iter().cloned())
+        .collect()
     }
 }
