@@ -156,8 +156,8 @@ impl GpuStudyRunner {
         self.precision
     }
 
-    /// Bytes of the per-instance structs of precision `R` in the largest of the chunk's
-    /// buffers.
+    /// Bytes per instance in the largest of the per-instance buffers (parameters, states,
+    /// accumulators) in this runner's precision.
     fn instance_bytes(&self) -> u64 {
         let sizes = match self.precision {
             Precision::F32 => per_instance_sizes::<f32>(),
@@ -193,7 +193,8 @@ impl GpuStudyRunner {
         inputs: &[InstanceInputs],
         how: &Integration,
     ) -> Result<Vec<InstanceResult>, GpuError> {
-        let max_binding = self.device.limits().max_storage_buffer_binding_size;
+        let limits = self.device.limits();
+        let max_binding = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
         let fits = |entries: usize, item: usize| (entries * item) as u64 <= max_binding;
         let chunk = self.max_chunk();
         let mut results: Vec<Option<InstanceResult>> = vec![None; inputs.len()];
