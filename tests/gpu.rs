@@ -6,6 +6,7 @@
 mod common;
 
 use drumdrive::backends::cpu::Integrator;
+use drumdrive::backends::gpu::budget::LoopBounds;
 use drumdrive::backends::gpu::layout::{host_layouts, mismatches, GpuReal};
 use drumdrive::backends::gpu::shaders::{assembled_prefix, source, validate, SHADER_FILES};
 use drumdrive::backends::gpu::{list_adapters, AdapterChoice, GpuContext, GpuError, GpuStudyRunner, Precision, Tuning};
@@ -43,6 +44,25 @@ fn every_shader_validates_and_every_struct_matches_its_host_twin() {
             Precision::F32 => layouts_agree::<f32>(&module),
             Precision::F64 => layouts_agree::<f64>(&module),
         }
+    }
+}
+
+#[test]
+fn the_baseline_takes_203_steps_per_dispatch() {
+    let bounds = baseline_bounds();
+    assert_eq!((bounds.per_evaluation(), bounds.per_record()), (36, 15));
+    assert_eq!((bounds.per_step(), bounds.fixed()), (161, 56));
+    assert_eq!(bounds.steps_per_dispatch(), 203);
+}
+
+/// The loop bounds of the baseline: 4 planets, 2 pairs per mesh, one pulse (hardness loop 2).
+fn baseline_bounds() -> LoopBounds {
+    LoopBounds {
+        planets: 4,
+        pairs_sp: 2,
+        pairs_pr: 2,
+        pulses: 1,
+        hardness: 2,
     }
 }
 
@@ -119,10 +139,11 @@ fn pulse(start: f64, width: f64, tau: f64, amplitude: f64) -> PulseDesign {
     }
 }
 
-/// Eight instances over the models and options: d-q, circuit and Kloss motors, mean and
+/// Nine instances over the models and options: d-q, circuit and Kloss motors, mean and
 /// fluctuating stiffness, tip relief and backlash, speed exponent and pick ripple, an
-/// off-grid trapezoid, per-tooth errors, three planets, zero form errors.
-fn eight_instances() -> Vec<InstanceInputs> {
+/// off-grid trapezoid, per-tooth errors, three planets, zero form errors (instance 7), tooth
+/// pairs separating.
+fn instances() -> Vec<InstanceInputs> {
     let base = || {
         let mut d = common::baseline_design();
         d.load.pulse = vec![pulse(1000.0, 500.0, 0.0, 1.0)];
@@ -167,6 +188,11 @@ fn eight_instances() -> Vec<InstanceInputs> {
     v.push(d);
     let mut d = base();
     d.errors.f_fa = 0.0;
+    v.push(d);
+    // A light load: the 1.6 µm static compression is below the 2 µm pair error, so pairs
+    // separate every mesh cycle.
+    let mut d = base();
+    d.load.m0 = 5000.0;
     v.push(d);
     v.into_iter().enumerate().map(|(i, d)| inputs(i as u64, d)).collect()
 }
@@ -282,7 +308,7 @@ fn compare(gpu: &[InstanceResult], cpu: &[InstanceResult], rel: Option<&dyn Fn(u
 #[test]
 fn baseline_run_matches_the_cpu_reference_in_f32_and_f64() {
     let Some(gpu) = gpu() else { return };
-    let inputs = eight_instances();
+    let inputs = instances();
     let how = integration(2000, 1000, Start::Loaded, 1e-3);
     let reference = cpu(&inputs, &how);
     let f32 = gpu.f32.run_chunk(&inputs, &how).unwrap();
@@ -293,6 +319,8 @@ fn baseline_run_matches_the_cpu_reference_in_f32_and_f64() {
         return;
     };
     let f64 = runner.run_chunk(&inputs, &how).unwrap();
+    let separations = |r: &InstanceResult| r.stats.map_or(0, |s| s.separations_sp + s.separations_pr);
+    assert!(separations(&reference[8]) > 0, "instance 8 separates");
     // 1e-9 where there are no form errors and no pick ripple (the last instance), else 1e-6.
     let tol = |k: usize| if k == 7 { 1e-9 } else { 1e-6 };
     let worst = compare(&f64, &reference, Some(&tol));
@@ -302,7 +330,7 @@ fn baseline_run_matches_the_cpu_reference_in_f32_and_f64() {
 #[test]
 fn series_matches_the_cpu_reference() {
     let Some(gpu) = gpu() else { return };
-    let input = &eight_instances()[0];
+    let input = &instances()[0];
     let how = integration(600, 300, Start::Loaded, 1e-3);
     let p = instance_params(input, &how);
     let initial = initial_state(&p, Start::Loaded).unwrap();
@@ -389,7 +417,7 @@ fn a_dispatch_past_the_loop_budget_fails_the_step_guard() {
         eprintln!("skipping the step-guard test: only software drivers (lavapipe) cap loops");
         return;
     }
-    let inputs: Vec<InstanceInputs> = eight_instances()
+    let inputs: Vec<InstanceInputs> = instances()
         .into_iter()
         .take(2)
         .map(|mut i| {
@@ -410,7 +438,11 @@ fn a_dispatch_past_the_loop_budget_fails_the_step_guard() {
             expected,
         }) => {
             assert_eq!((instance, dispatch, expected), (40, 0, 3000));
-            assert!(completed < expected);
+            // Lavapipe stops after 65 535 loop passes; the documented worst case per step is
+            // an upper bound, so at least this many steps fit (one fewer if the probe caught
+            // the cut in the last).
+            let b = baseline_bounds();
+            assert!(completed < expected && completed as u64 >= (65_535 - b.fixed()) / b.per_step() - 1);
             eprintln!("step guard: instance {instance}, dispatch {dispatch}: {completed} of {expected} steps");
         }
         other => panic!("expected the step guard to fail, got {other:?}"),
@@ -422,7 +454,7 @@ fn divergence_is_reported_at_the_cpu_step() {
     let Some(gpu) = gpu() else { return };
     let runners = [Some(&gpu.f32), gpu.f64.as_ref()];
     // An absurd bound: the loaded start's compression (23 µm) diverges at state 0.
-    let loaded = &eight_instances()[..2];
+    let loaded = &instances()[..2];
     let how = integration(500, 100, Start::Loaded, 1e-9);
     for runner in runners.iter().flatten() {
         let got = runner.run_chunk(loaded, &how).unwrap();
@@ -432,7 +464,7 @@ fn divergence_is_reported_at_the_cpu_step() {
     }
     // From the synchronous start the compressions grow from zero: a bound between the CPU's
     // largest compressions at two consecutive states is crossed at the later one.
-    let input = &eight_instances()[0];
+    let input = &instances()[0];
     let sync = integration(500, 100, Start::Synchronous, 1e-3);
     let p = instance_params(input, &sync);
     let mut it = Integrator::new(&p, initial_state(&p, Start::Synchronous).unwrap());
