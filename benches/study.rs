@@ -47,7 +47,15 @@ fn run(instances: u64, steps: u64, threads: usize, dir: &Path) -> f64 {
     };
     let mut writer = TableWriter::create(&dir.join("part.parquet"), &[], true).expect("writer");
     let start = Instant::now();
-    run_study(&plan, &how, &exec, &StudyBackend::Cpu, &mut |t| Ok(writer.write(t)?), &mut |_| {}).expect("study");
+    run_study(
+        &plan,
+        &how,
+        &exec,
+        &StudyBackend::Cpu,
+        &mut |t| Ok(writer.write(t)?),
+        &mut |_| {},
+    )
+    .expect("study");
     writer.finish().expect("finish");
     start.elapsed().as_secs_f64()
 }

@@ -13,18 +13,29 @@ fn gpu_present() -> bool {
         return true;
     }
     let required = std::env::var_os("CI").is_some() || std::env::var("DRUMDRIVE_REQUIRE_GPU").is_ok_and(|v| v == "1");
-    assert!(!required, "a GPU adapter is required (CI or DRUMDRIVE_REQUIRE_GPU=1) and none was found");
+    assert!(
+        !required,
+        "a GPU adapter is required (CI or DRUMDRIVE_REQUIRE_GPU=1) and none was found"
+    );
     eprintln!("skipping: no GPU adapter");
     false
 }
 
 fn drumdrive(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_drumdrive")).args(args).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_drumdrive"))
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 fn ok(args: &[&str]) -> Output {
     let out = drumdrive(args);
-    assert!(out.status.success(), "drumdrive {args:?}:\n{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "drumdrive {args:?}:\n{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
     out
 }
 
@@ -36,13 +47,23 @@ fn validate_passes_the_ci_study_in_f32_and_f64() {
     let dir = tempfile::tempdir().unwrap();
     for precision in ["f32", "f64"] {
         let table = dir.path().join(format!("{precision}.parquet"));
-        let out = ok(&["validate", "scenarios/gpu-validate.toml", "--precision", precision, "--out", table.to_str().unwrap()]);
+        let out = ok(&[
+            "validate",
+            "scenarios/gpu-validate.toml",
+            "--precision",
+            precision,
+            "--out",
+            table.to_str().unwrap(),
+        ]);
         let text = String::from_utf8_lossy(&out.stdout);
         assert!(text.contains("256 instances"), "{text}");
         let t = read_table(&table).unwrap();
         let names = t.utf8_column("statistic").unwrap();
         assert!(names.contains(&"peak_sp_force_n".to_string()) && names.contains(&"peak_isd_a".to_string()));
-        assert!(t.bool_column("passed").unwrap().iter().all(|&p| p), "{precision}:\n{text}");
+        assert!(
+            t.bool_column("passed").unwrap().iter().all(|&p| p),
+            "{precision}:\n{text}"
+        );
         let compared = t.i64_column("compared").unwrap();
         assert_eq!(compared[0], 256, "every instance compared on values");
         if precision == "f64" {
@@ -55,9 +76,20 @@ fn validate_passes_the_ci_study_in_f32_and_f64() {
 
 #[test]
 fn validate_exits_2_without_the_adapter_asked_for() {
-    let r = drumdrive(&["validate", "scenarios/gpu-validate.toml", "--instances", "4", "--adapter", "no-such-adapter"]);
+    let r = drumdrive(&[
+        "validate",
+        "scenarios/gpu-validate.toml",
+        "--instances",
+        "4",
+        "--adapter",
+        "no-such-adapter",
+    ]);
     assert_eq!(r.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&r.stderr).contains("no-such-adapter"), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(
+        String::from_utf8_lossy(&r.stderr).contains("no-such-adapter"),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
 }
 
 #[test]
@@ -68,12 +100,45 @@ fn gpu_study_rows_are_identical_for_chunks_and_shards_and_carry_the_device() {
     let dir = tempfile::tempdir().unwrap();
     let one = dir.path().join("one");
     let sc = "scenarios/gpu-validate.toml";
-    ok(&["study", sc, "--out", one.to_str().unwrap(), "--backend", "gpu", "--instances", "40", "--chunk", "40"]);
+    ok(&[
+        "study",
+        sc,
+        "--out",
+        one.to_str().unwrap(),
+        "--backend",
+        "gpu",
+        "--instances",
+        "40",
+        "--chunk",
+        "40",
+    ]);
     let small = dir.path().join("small");
-    ok(&["study", sc, "--out", small.to_str().unwrap(), "--backend", "gpu", "--instances", "40", "--chunk", "7"]);
+    ok(&[
+        "study",
+        sc,
+        "--out",
+        small.to_str().unwrap(),
+        "--backend",
+        "gpu",
+        "--instances",
+        "40",
+        "--chunk",
+        "7",
+    ]);
     let split = dir.path().join("split");
     for k in 0..2 {
-        ok(&["study", sc, "--out", split.to_str().unwrap(), "--backend", "gpu", "--instances", "40", "--shard", &format!("{k}/2")]);
+        ok(&[
+            "study",
+            sc,
+            "--out",
+            split.to_str().unwrap(),
+            "--backend",
+            "gpu",
+            "--instances",
+            "40",
+            "--shard",
+            &format!("{k}/2"),
+        ]);
     }
     ok(&["summarize", split.to_str().unwrap()]);
     let peaks = |p: &std::path::Path| {
@@ -81,7 +146,10 @@ fn gpu_study_rows_are_identical_for_chunks_and_shards_and_carry_the_device() {
         let ids = t.i64_column("instance").unwrap();
         let v = t.opt_f64_column("peak_sp_force_n").unwrap();
         let d = t.opt_f64_column("motor_speed_drop_rad_s").unwrap();
-        ids.into_iter().zip(v.into_iter().zip(d)).map(|(i, (a, b))| (i, a.map(f64::to_bits), b.map(f64::to_bits))).collect::<Vec<_>>()
+        ids.into_iter()
+            .zip(v.into_iter().zip(d))
+            .map(|(i, (a, b))| (i, a.map(f64::to_bits), b.map(f64::to_bits)))
+            .collect::<Vec<_>>()
     };
     let reference = peaks(&one.join("instances/part-0-of-1.parquet"));
     assert_eq!(peaks(&small.join("instances/part-0-of-1.parquet")), reference);
@@ -89,9 +157,20 @@ fn gpu_study_rows_are_identical_for_chunks_and_shards_and_carry_the_device() {
     merged.extend(peaks(&split.join("instances/part-1-of-2.parquet")));
     merged.sort();
     assert_eq!(merged, reference);
-    let summary = |p: &std::path::Path| read_table(&p.join("summary.parquet")).unwrap().opt_f64_column("mean").unwrap();
-    assert_eq!(summary(&split).iter().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>(), summary(&one).iter().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>());
-    let meta = read_table(&one.join("instances/part-0-of-1.parquet")).unwrap().metadata().clone();
+    let summary = |p: &std::path::Path| {
+        read_table(&p.join("summary.parquet"))
+            .unwrap()
+            .opt_f64_column("mean")
+            .unwrap()
+    };
+    assert_eq!(
+        summary(&split).iter().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>(),
+        summary(&one).iter().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>()
+    );
+    let meta = read_table(&one.join("instances/part-0-of-1.parquet"))
+        .unwrap()
+        .metadata()
+        .clone();
     assert_eq!(meta["drumdrive.backend"], "gpu");
     assert_eq!(meta["drumdrive.precision"], "f32");
     assert_eq!(meta["drumdrive.wgpu_version"], "30.0.2");
@@ -106,16 +185,32 @@ fn run_on_the_gpu_writes_the_same_columns_and_close_values() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string("scenarios/paper-dynamic-loaded.toml").unwrap().replace("t_end = 2.0", "t_end = 0.02").replace("record_every = 1 ", "record_every = 20 ");
+    let text = std::fs::read_to_string("scenarios/paper-dynamic-loaded.toml")
+        .unwrap()
+        .replace("t_end = 2.0", "t_end = 0.02")
+        .replace("record_every = 1 ", "record_every = 20 ");
     let sc = dir.path().join("short.toml");
     std::fs::write(&sc, text).unwrap();
     let (cpu, gpu) = (dir.path().join("cpu"), dir.path().join("gpu"));
     ok(&["run", sc.to_str().unwrap(), "--out", cpu.to_str().unwrap()]);
-    ok(&["run", sc.to_str().unwrap(), "--out", gpu.to_str().unwrap(), "--backend", "gpu"]);
-    let (c, g) = (read_table(&cpu.join("timeseries.parquet")).unwrap(), read_table(&gpu.join("timeseries.parquet")).unwrap());
+    ok(&[
+        "run",
+        sc.to_str().unwrap(),
+        "--out",
+        gpu.to_str().unwrap(),
+        "--backend",
+        "gpu",
+    ]);
+    let (c, g) = (
+        read_table(&cpu.join("timeseries.parquet")).unwrap(),
+        read_table(&gpu.join("timeseries.parquet")).unwrap(),
+    );
     assert_eq!(c.column_names(), g.column_names());
     assert_eq!(c.f64_column("t_s").unwrap(), g.f64_column("t_s").unwrap());
-    let (fc, fg) = (c.f64_column("mesh_force_sp_1_n").unwrap(), g.f64_column("mesh_force_sp_1_n").unwrap());
+    let (fc, fg) = (
+        c.f64_column("mesh_force_sp_1_n").unwrap(),
+        g.f64_column("mesh_force_sp_1_n").unwrap(),
+    );
     for (a, b) in fc.iter().zip(&fg) {
         assert!((a - b).abs() < 0.01 * a.abs() + 100.0, "mesh force cpu {a} gpu {b}");
     }
@@ -124,7 +219,14 @@ fn run_on_the_gpu_writes_the_same_columns_and_close_values() {
 
 #[test]
 fn precision_rules_and_adapters() {
-    let r = drumdrive(&["run", "scenarios/paper-dynamic.toml", "--out", "/nonexistent/x", "--precision", "f32"]);
+    let r = drumdrive(&[
+        "run",
+        "scenarios/paper-dynamic.toml",
+        "--out",
+        "/nonexistent/x",
+        "--precision",
+        "f32",
+    ]);
     assert_eq!(r.status.code(), Some(2), "f32 on the CPU is an error");
     assert!(String::from_utf8_lossy(&r.stderr).contains("f32"));
     if !gpu_present() {

@@ -6,7 +6,13 @@ use drumdrive::study::outcome::{InstanceFate, InstanceResult};
 use drumdrive::study::validate::{compare, f32_checks, Pair};
 
 fn record(peak: f64) -> StatRecord {
-    let e = |v: f64| Some(Extreme { value: v, step: 10, index: 0 });
+    let e = |v: f64| {
+        Some(Extreme {
+            value: v,
+            step: 10,
+            index: 0,
+        })
+    };
     StatRecord {
         steady: None,
         peak_sp: e(peak),
@@ -28,7 +34,13 @@ fn record(peak: f64) -> StatRecord {
 }
 
 fn result(peak: f64) -> InstanceResult {
-    InstanceResult { fate: InstanceFate::Completed, stats: Some(record(peak)), static_force: 5.5e4, dt: 5e-6, fatigue: None }
+    InstanceResult {
+        fate: InstanceFate::Completed,
+        stats: Some(record(peak)),
+        static_force: 5.5e4,
+        dt: 5e-6,
+        fatigue: None,
+    }
 }
 
 /// 200 instances with a 2e5 N CPU peak and the GPU peak given per instance.
@@ -36,7 +48,13 @@ fn line_for(gpu_peak: impl Fn(usize) -> f64) -> (bool, u64, u64) {
     let cpu: Vec<InstanceResult> = (0..200).map(|_| result(2e5)).collect();
     let gpu: Vec<InstanceResult> = (0..200).map(|i| result(gpu_peak(i))).collect();
     let pairs: Vec<Pair> = (0..200)
-        .map(|i| Pair { instance: i as u64, cpu: &cpu[i], gpu: &gpu[i], cpu_max_slip: Some(0.01), breakdown_slip: 0.07 })
+        .map(|i| Pair {
+            instance: i as u64,
+            cpu: &cpu[i],
+            gpu: &gpu[i],
+            cpu_max_slip: Some(0.01),
+            breakdown_slip: 0.07,
+        })
         .collect();
     let lines = compare(&pairs, &f32_checks());
     let l = &lines[0];
@@ -48,9 +66,21 @@ fn line_for(gpu_peak: impl Fn(usize) -> f64) -> (bool, u64, u64) {
 fn within_tolerance_passes_and_beyond_fails() {
     // Allowed: 1 % of 2e5 + 100 N = 2100 N.
     assert_eq!(line_for(|_| 2e5 + 2000.0), (true, 0, 0));
-    assert_eq!(line_for(|i| if i < 2 { 2e5 + 3000.0 } else { 2e5 }), (true, 2, 0), "1 % may be beyond");
-    assert_eq!(line_for(|i| if i < 3 { 2e5 + 3000.0 } else { 2e5 }), (false, 3, 0), "more than 1 % beyond");
-    assert_eq!(line_for(|i| if i == 0 { 2e5 + 11_000.0 } else { 2e5 }), (false, 1, 1), "one beyond 5×");
+    assert_eq!(
+        line_for(|i| if i < 2 { 2e5 + 3000.0 } else { 2e5 }),
+        (true, 2, 0),
+        "1 % may be beyond"
+    );
+    assert_eq!(
+        line_for(|i| if i < 3 { 2e5 + 3000.0 } else { 2e5 }),
+        (false, 3, 0),
+        "more than 1 % beyond"
+    );
+    assert_eq!(
+        line_for(|i| if i == 0 { 2e5 + 11_000.0 } else { 2e5 }),
+        (false, 1, 1),
+        "one beyond 5×"
+    );
 }
 
 #[test]
@@ -59,22 +89,51 @@ fn stalls_and_near_breakdown_instances_are_compared_on_flags_only() {
     let far = result(9e5);
     let mut stalled = record(2e5);
     stalled.stall_step = Some(100);
-    let stalled = InstanceResult { stats: Some(stalled), ..result(2e5) };
-    let diverged = InstanceResult { fate: InstanceFate::Diverged { step: 7 }, stats: None, ..result(2e5) };
+    let stalled = InstanceResult {
+        stats: Some(stalled),
+        ..result(2e5)
+    };
+    let diverged = InstanceResult {
+        fate: InstanceFate::Diverged { step: 7 },
+        stats: None,
+        ..result(2e5)
+    };
     // Near breakdown: values are not compared even if far apart.
-    let near = Pair { instance: 0, cpu: &cpu, gpu: &far, cpu_max_slip: Some(0.0690), breakdown_slip: 0.07 };
+    let near = Pair {
+        instance: 0,
+        cpu: &cpu,
+        gpu: &far,
+        cpu_max_slip: Some(0.0690),
+        breakdown_slip: 0.07,
+    };
     let lines = compare(&[near], &f32_checks());
     assert!(lines.iter().all(|l| l.passed), "near breakdown compares flags only");
     assert_eq!(lines[0].compared, 0);
     // A stall on one side only, or a divergence on one side only, fails the flags line.
     for gpu in [&stalled, &diverged] {
-        let p = Pair { instance: 1, cpu: &cpu, gpu, cpu_max_slip: Some(0.01), breakdown_slip: 0.07 };
+        let p = Pair {
+            instance: 1,
+            cpu: &cpu,
+            gpu,
+            cpu_max_slip: Some(0.01),
+            breakdown_slip: 0.07,
+        };
         let lines = compare(&[p], &f32_checks());
         let flags = lines.last().unwrap();
         assert!(!flags.passed && flags.worst_instance == Some(1), "{flags:?}");
     }
     // Both diverged (a step apart): the flags agree.
-    let other = InstanceResult { fate: InstanceFate::Diverged { step: 8 }, stats: None, ..result(2e5) };
-    let p = Pair { instance: 2, cpu: &diverged, gpu: &other, cpu_max_slip: None, breakdown_slip: 0.07 };
+    let other = InstanceResult {
+        fate: InstanceFate::Diverged { step: 8 },
+        stats: None,
+        ..result(2e5)
+    };
+    let p = Pair {
+        instance: 2,
+        cpu: &diverged,
+        gpu: &other,
+        cpu_max_slip: None,
+        breakdown_slip: 0.07,
+    };
     assert!(compare(&[p], &f32_checks()).iter().all(|l| l.passed));
 }

@@ -25,7 +25,10 @@ pub enum PrecisionArg {
 /// The chosen backend.
 pub enum Backend {
     Cpu,
-    Gpu { runner: GpuStudyRunner, context: GpuContext },
+    Gpu {
+        runner: GpuStudyRunner,
+        context: GpuContext,
+    },
 }
 
 /// A backend could not be set up (exit code 2 for device errors).
@@ -41,7 +44,10 @@ pub enum BackendError {
 pub fn adapter_choice(text: Option<&str>) -> AdapterChoice {
     match text {
         None => AdapterChoice::Auto,
-        Some(t) => t.parse().map(AdapterChoice::Index).unwrap_or_else(|_| AdapterChoice::Name(t.to_string())),
+        Some(t) => t
+            .parse()
+            .map(AdapterChoice::Index)
+            .unwrap_or_else(|_| AdapterChoice::Name(t.to_string())),
     }
 }
 
@@ -110,7 +116,10 @@ impl Backend {
                 let info = context.adapter_info();
                 vec![
                     ("drumdrive.adapter".into(), info.name.clone()),
-                    ("drumdrive.driver".into(), format!("{} {}", info.driver, info.driver_info)),
+                    (
+                        "drumdrive.driver".into(),
+                        format!("{} {}", info.driver, info.driver_info),
+                    ),
                     ("drumdrive.wgpu_version".into(), "30.0.2".into()),
                     ("drumdrive.shader_hash".into(), crate::backends::gpu::shader_hash()),
                 ]

@@ -132,7 +132,14 @@ enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { scenario, out, force, study_instance, instances, backend } => backend
+        Command::Run {
+            scenario,
+            out,
+            force,
+            study_instance,
+            instances,
+            backend,
+        } => backend
             .backend()
             .map_err(anyhow::Error::from)
             .and_then(|b| match study_instance {
@@ -140,24 +147,35 @@ pub fn main() -> ExitCode {
                 Some(k) => run::run_study_instance(&scenario, &out, force, k, instances, &b),
             }),
         Command::Modes { scenario } => modes::modes(&scenario),
-        Command::Study { scenario, out, instances, threads, shard, chunk, force, backend } => {
-            backend.backend().map_err(anyhow::Error::from).and_then(|b| {
-                study::study(&study::StudyArgs {
-                    scenario: &scenario,
-                    out: &out,
-                    instances,
-                    threads,
-                    shard: shard.unwrap_or(Shard::ALL),
-                    chunk,
-                    force,
-                    backend: &b,
-                })
+        Command::Study {
+            scenario,
+            out,
+            instances,
+            threads,
+            shard,
+            chunk,
+            force,
+            backend,
+        } => backend.backend().map_err(anyhow::Error::from).and_then(|b| {
+            study::study(&study::StudyArgs {
+                scenario: &scenario,
+                out: &out,
+                instances,
+                threads,
+                shard: shard.unwrap_or(Shard::ALL),
+                chunk,
+                force,
+                backend: &b,
             })
-        }
+        }),
         Command::Summarize { dir } => study::summarize(&dir),
-        Command::Validate { scenario, instances, precision, adapter, out } => {
-            return validate::validate(&scenario, instances, precision, adapter.as_deref(), out.as_deref())
-        }
+        Command::Validate {
+            scenario,
+            instances,
+            precision,
+            adapter,
+            out,
+        } => return validate::validate(&scenario, instances, precision, adapter.as_deref(), out.as_deref()),
         Command::Adapters => adapters::adapters(),
     };
     match result {
@@ -171,7 +189,9 @@ pub fn main() -> ExitCode {
 
 /// 2 for adapter and device errors, 1 otherwise.
 fn exit_code(e: &anyhow::Error) -> ExitCode {
-    let device = e.chain().any(|c| c.downcast_ref::<GpuError>().is_some() || c.downcast_ref::<BackendError>().is_some());
+    let device = e
+        .chain()
+        .any(|c| c.downcast_ref::<GpuError>().is_some() || c.downcast_ref::<BackendError>().is_some());
     if device {
         ExitCode::from(2)
     } else {

@@ -29,7 +29,9 @@ pub fn run(path: &Path, out: &Path, force: bool, backend: &Backend) -> anyhow::R
     let scenario = Scenario::from_path(path)?;
     let params = scenario.params();
     let steps = scenario.steps();
-    let fatigue = scenario.fatigue().map(|f| f.config().expect("validated with the scenario"));
+    let fatigue = scenario
+        .fatigue()
+        .map(|f| f.config().expect("validated with the scenario"));
     let window = default_window(&params, steps);
     let initial = initial_state(&params, scenario.run().start)?;
     let record_every = scenario.run().record_every;
@@ -49,7 +51,12 @@ pub fn run(path: &Path, out: &Path, force: bool, backend: &Backend) -> anyhow::R
                 fatigue: fatigue.as_ref().map(|c| (c, Window::new(1, steps as i64, params.dt))),
             };
             let o = run_case::<f64>(&case, &mut |k| bar.set_position(k))?;
-            Outcome { fate: o.fate, stats: o.stats.finish(), series: o.series, fatigue: o.fatigue }
+            Outcome {
+                fate: o.fate,
+                stats: o.stats.finish(),
+                series: o.series,
+                fatigue: o.fatigue,
+            }
         }
         Backend::Gpu { runner, .. } => {
             if fatigue.is_some() {
@@ -58,18 +65,32 @@ pub fn run(path: &Path, out: &Path, force: bool, backend: &Backend) -> anyhow::R
             let o = runner.run_series(&params, &initial, steps, record_every, window, DEFAULT_MAX_COMPRESSION)?;
             let mut series = TimeSeries::new(params.planets, params.motor.has_currents);
             o.rows.iter().for_each(|r| series.push(r));
-            Outcome { fate: o.fate, series, stats: o.stats, fatigue: None }
+            Outcome {
+                fate: o.fate,
+                series,
+                stats: o.stats,
+                fatigue: None,
+            }
         }
     };
     bar.finish_and_clear();
     if let Fate::Diverged { step } = outcome.fate {
-        anyhow::bail!("the integration diverged at t = {:.6} s (step {step}); nothing written", step as f64 * params.dt);
+        anyhow::bail!(
+            "the integration diverged at t = {:.6} s (step {step}); nothing written",
+            step as f64 * params.dt
+        );
     }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let meta = metadata(&scenario, backend);
     write_table(&target, table(&outcome.series), &meta, force)?;
     print_summary(&outcome.stats, window, params.dt);
-    println!("wrote {} ({} rows, {} backend, {})", target.display(), outcome.series.len(), backend.name(), backend.precision());
+    println!(
+        "wrote {} ({} rows, {} backend, {})",
+        target.display(),
+        outcome.series.len(),
+        backend.name(),
+        backend.precision()
+    );
     if let (Some(config), Some(record)) = (fatigue, &outcome.fatigue) {
         write_spectra(out, config, record, &meta, force)?;
     }

@@ -1,15 +1,15 @@
 //! `drumdrive study SCENARIO --out DIR [--instances N] [--threads N] [--shard K/N] [--force]`
 //! and `drumdrive summarize DIR`.
 
+use super::backend::Backend;
 use crate::output::parquet::{column_names, read_column, read_table, write_table, TableWriter};
 use crate::output::spectra::SpectraTotals;
 use crate::scenario::study::{Threshold, ThresholdOp};
 use crate::scenario::Scenario;
-use super::backend::Backend;
 use crate::study::engine::{run_study, Execution, Shard, StudyBackend};
-use crate::study::provenance::DEVICE_KEYS;
 use crate::study::plan::StudyPlan;
 use crate::study::provenance::Provenance;
+use crate::study::provenance::DEVICE_KEYS;
 use crate::study::summary::{exceedance_table, fatigue_statistics, summary_table, Rows};
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -85,9 +85,14 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<()> {
         Backend::Cpu => StudyBackend::Cpu,
         Backend::Gpu { runner, .. } => StudyBackend::Gpu(runner),
     };
-    let spectra = run_study(&plan, &how, &exec, &backend, &mut |t| Ok(writer.write(t)?), &mut |done| {
-        bar.set_position(done)
-    })?;
+    let spectra = run_study(
+        &plan,
+        &how,
+        &exec,
+        &backend,
+        &mut |t| Ok(writer.write(t)?),
+        &mut |done| bar.set_position(done),
+    )?;
     bar.finish_and_clear();
     writer.finish()?;
     println!("wrote {} ({mine} instances)", part.display());

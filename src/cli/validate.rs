@@ -50,11 +50,19 @@ pub fn validate(
     };
     let mut how = plan.integration();
     how.fatigue = None;
-    let inputs = match (0..instances).into_par_iter().map(|i| plan.inputs(i)).collect::<Result<Vec<_>, _>>() {
+    let inputs = match (0..instances)
+        .into_par_iter()
+        .map(|i| plan.inputs(i))
+        .collect::<Result<Vec<_>, _>>()
+    {
         Ok(i) => i,
         Err(e) => return failure(&e),
     };
-    let cpu = match inputs.par_iter().map(|x| run_instance::<f64>(x, &how)).collect::<Result<Vec<_>, _>>() {
+    let cpu = match inputs
+        .par_iter()
+        .map(|x| run_instance::<f64>(x, &how))
+        .collect::<Result<Vec<_>, _>>()
+    {
         Ok(c) => c,
         Err(e) => return failure(&e),
     };
@@ -65,7 +73,9 @@ pub fn validate(
             Err(e) => return device(&e),
         }
     }
-    let smooth = inputs.iter().all(|i| i.records.all_zero() && i.design.load.a_pick == 0.0);
+    let smooth = inputs
+        .iter()
+        .all(|i| i.records.all_zero() && i.design.load.a_pick == 0.0);
     let checks = match precision {
         Precision::F32 => f32_checks(),
         Precision::F64 => f64_checks(if smooth { 1e-9 } else { 1e-6 }),
@@ -80,14 +90,20 @@ pub fn validate(
                 instance: input.instance,
                 cpu: c,
                 gpu: g,
-                cpu_max_slip: c.stats.and_then(|s| s.min_motor_speed).map(|m| (omega_s - m.value) / omega_s),
+                cpu_max_slip: c
+                    .stats
+                    .and_then(|s| s.min_motor_speed)
+                    .map(|m| (omega_s - m.value) / omega_s),
                 breakdown_slip: p.motor.sk,
             }
         })
         .collect();
     let lines = compare(&pairs, &checks);
     let info = context.adapter_info();
-    println!("validate: {instances} instances, {:?} shaders on {} ({} {})", precision, info.name, info.driver, info.driver_info);
+    println!(
+        "validate: {instances} instances, {:?} shaders on {} ({} {})",
+        precision, info.name, info.driver, info.driver_info
+    );
     print_lines(&lines);
     if let Some(path) = out {
         if let Err(e) = write_table(path, table(&lines), &[], true) {

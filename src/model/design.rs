@@ -358,10 +358,26 @@ static REAL_PARAMETERS: [RealParameter; 45] = [
     real!(load.m0, "nm"),
     real!(load.beta, "1"),
     real!(load.a_pick, "1"),
-    RealParameter { path: "load.pulse1.t", unit: "s", place: |d| d.load.pulse.first_mut().map(|p| &mut p.t) },
-    RealParameter { path: "load.pulse1.w", unit: "s", place: |d| d.load.pulse.first_mut().map(|p| &mut p.w) },
-    RealParameter { path: "load.pulse1.a", unit: "1", place: |d| d.load.pulse.first_mut().map(|p| &mut p.a) },
-    RealParameter { path: "load.pulse1.tau", unit: "s", place: |d| d.load.pulse.first_mut().map(|p| &mut p.tau) },
+    RealParameter {
+        path: "load.pulse1.t",
+        unit: "s",
+        place: |d| d.load.pulse.first_mut().map(|p| &mut p.t),
+    },
+    RealParameter {
+        path: "load.pulse1.w",
+        unit: "s",
+        place: |d| d.load.pulse.first_mut().map(|p| &mut p.w),
+    },
+    RealParameter {
+        path: "load.pulse1.a",
+        unit: "1",
+        place: |d| d.load.pulse.first_mut().map(|p| &mut p.a),
+    },
+    RealParameter {
+        path: "load.pulse1.tau",
+        unit: "s",
+        place: |d| d.load.pulse.first_mut().map(|p| &mut p.tau),
+    },
 ];
 
 fn real_parameter(path: &str) -> Option<&'static RealParameter> {

@@ -119,14 +119,23 @@ pub fn run_study(
         let inputs = pool.install(|| chunk.par_iter().map(|&i| plan.inputs(i)).collect::<Result<Vec<_>, _>>())?;
         let results = match backend {
             StudyBackend::Cpu => pool.install(|| {
-                inputs.par_iter().map(|x| run_instance::<f64>(x, how)).collect::<Result<Vec<_>, _>>()
+                inputs
+                    .par_iter()
+                    .map(|x| run_instance::<f64>(x, how))
+                    .collect::<Result<Vec<_>, _>>()
             })?,
             StudyBackend::Gpu(runner) => runner.run_chunk(&inputs, how)?,
         };
-        let rows: Vec<Row> = inputs.into_iter().zip(results).map(|(inputs, result)| Row { inputs, result }).collect();
+        let rows: Vec<Row> = inputs
+            .into_iter()
+            .zip(results)
+            .map(|(inputs, result)| Row { inputs, result })
+            .collect();
         sink(table(&rows, plan.scalar_columns(), how.fatigue.as_ref()))?;
         if let Some(totals) = spectra.as_mut() {
-            rows.iter().filter_map(|r| r.result.fatigue.as_ref()).for_each(|f| totals.add(f));
+            rows.iter()
+                .filter_map(|r| r.result.fatigue.as_ref())
+                .for_each(|f| totals.add(f));
         }
         done += chunk.len() as u64;
         progress(done);

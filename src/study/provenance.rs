@@ -22,8 +22,12 @@ pub struct Provenance {
 }
 
 /// The keys a GPU run adds to the metadata.
-pub const DEVICE_KEYS: [&str; 4] =
-    ["drumdrive.adapter", "drumdrive.driver", "drumdrive.wgpu_version", "drumdrive.shader_hash"];
+pub const DEVICE_KEYS: [&str; 4] = [
+    "drumdrive.adapter",
+    "drumdrive.driver",
+    "drumdrive.wgpu_version",
+    "drumdrive.shader_hash",
+];
 
 /// The random-number generator named in the metadata.
 pub const RNG: &str = "philox4x32-10 keyed by (seed, fnv1a64(path)), counter = instance";
