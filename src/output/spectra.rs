@@ -108,11 +108,6 @@ impl SpectraTotals {
         Ok(())
     }
 
-    /// Instances added so far.
-    pub fn instances(&self) -> u64 {
-        self.instances
-    }
-
     /// The table: `signal, kind, range_level, range_lo, range_hi, mean_level2, mean_lo,
     /// mean_hi, cycles, cycles_per_hour`, non-zero rows only. `cycles_per_hour` is per
     /// machine-hour: the cycles over `instances × window`.
