@@ -1,6 +1,7 @@
 //! Study engine benchmark (CPU reference):
-//! - instance-steps per second on 1 and 2 threads, 256 instances × 20 000 steps of the loaded
-//!   paper case with ISO grade 7 errors and seam inclusions;
+//! - instance-steps per second on 1 and 2 threads, 256 instances × 20 000 steps of the shipped
+//!   seam study (loaded start, toleranced parameters, ISO grade 7 errors; its inclusions arrive
+//!   after the benchmarked 0.1 s), statistics over the second half, rows written to Parquet;
 //! - peak resident memory of `drumdrive study` for 1e4 and 1e6 instances of a 20-step run with
 //!   the per-tooth columns (target: the second at most 1.1× the first + 8 bytes per instance).
 //!
@@ -19,17 +20,17 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
-/// The shipped seam study with `instances` instances and a window ending after `steps` steps.
+/// The shipped seam study with `instances` instances integrated for `steps` steps in all,
+/// statistics over the second half.
 fn study(instances: u64, steps: u64) -> (Scenario, Integration) {
     let base = Scenario::from_path(Path::new("scenarios/seam-inclusions.toml")).expect("shipped scenario");
     let scenario = base.with_instances(instances).expect("valid override");
     let dt = scenario.run().dt;
     let study = scenario.study().expect("a study");
-    let n_from = (study.t_from / dt).round() as i64;
     let how = Integration {
         dt,
         start: scenario.run().start,
-        window: Window::new(n_from, n_from + steps as i64, dt),
+        window: Window::new(steps as i64 / 2, steps as i64, dt),
         max_compression: study.max_compression_m,
         fatigue: None,
     };

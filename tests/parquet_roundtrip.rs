@@ -357,3 +357,31 @@ fn malformed_tables_and_reserved_metadata_are_refused() {
 
     assert!(dir_listing(dir.path()).is_empty());
 }
+
+#[test]
+fn tables_append_rows_of_the_same_schema_and_refuse_others() {
+    use drumdrive::output::parquet::{Column, Table};
+    let make = |x: f64, n: i64| {
+        let mut t = Table::new();
+        t.push("x", Column::F64(vec![x]));
+        t.push("n", Column::OptI64(vec![Some(n)]));
+        t.push("l", Column::ListF64(vec![vec![x, x]]));
+        t
+    };
+    let mut a = make(1.0, 1);
+    a.append(make(2.0, 2)).unwrap();
+    assert_eq!(a.rows(), 2);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("a.parquet");
+    drumdrive::output::parquet::write_table(&path, a, &[], false).unwrap();
+    let t = drumdrive::output::parquet::read_table(&path).unwrap();
+    assert_eq!(t.f64_column("x").unwrap(), vec![1.0, 2.0]);
+    assert_eq!(t.list_f64_column("l").unwrap(), vec![vec![1.0, 1.0], vec![2.0, 2.0]]);
+    let mut b = make(1.0, 1);
+    let mut other = Table::new();
+    other.push("x", Column::F64(vec![3.0]));
+    other.push("m", Column::OptI64(vec![None]));
+    other.push("l", Column::ListF64(vec![vec![]]));
+    assert!(b.append(other).unwrap_err().contains("column 1"));
+    assert_eq!(b.rows(), 1, "a refused append changes nothing");
+}

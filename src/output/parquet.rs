@@ -22,7 +22,7 @@ use ::parquet::arrow::{ArrowWriter, ProjectionMask, ARROW_SCHEMA_META_KEY};
 use ::parquet::basic::Compression;
 use ::parquet::errors::ParquetError;
 use ::parquet::file::metadata::KeyValue;
-use ::parquet::file::properties::WriterProperties;
+use ::parquet::file::properties::{EnabledStatistics, WriterProperties};
 use arrow::array::{Array, ArrayRef, AsArray, BooleanArray, Float64Array, Int64Array, ListArray, StringArray};
 use arrow::buffer::OffsetBuffer;
 use arrow::datatypes::{DataType, Field, Float64Type, Int64Type, Schema, SchemaRef};
@@ -209,6 +209,21 @@ impl Column {
     }
 
     /// Whether the column has no row.
+    /// Appends `other`'s values; `None` (nothing changed) when the variants differ.
+    fn append(&mut self, other: Column) -> Option<()> {
+        match (self, other) {
+            (Column::F64(a), Column::F64(b)) => a.extend(b),
+            (Column::OptF64(a), Column::OptF64(b)) => a.extend(b),
+            (Column::I64(a), Column::I64(b)) => a.extend(b),
+            (Column::OptI64(a), Column::OptI64(b)) => a.extend(b),
+            (Column::Bool(a), Column::Bool(b)) => a.extend(b),
+            (Column::Utf8(a), Column::Utf8(b)) => a.extend(b),
+            (Column::ListF64(a), Column::ListF64(b)) => a.extend(b),
+            _ => return None,
+        }
+        Some(())
+    }
+
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -279,6 +294,28 @@ impl Table {
     }
 
     /// Appends `column` under `name`, after the columns already there.
+    /// Rows (the length of the first column; 0 without columns).
+    pub fn rows(&self) -> usize {
+        self.columns.first().map_or(0, |(_, c)| c.len())
+    }
+
+    /// Appends the rows of `other`, which must have the same column names and types in the
+    /// same order; on a mismatch nothing is changed and the first differing column is named.
+    pub fn append(&mut self, other: Table) -> Result<(), String> {
+        let same = self.columns.len() == other.columns.len()
+            && self.columns.iter().zip(&other.columns).all(|((a, x), (b, y))| {
+                a == b && std::mem::discriminant(x) == std::mem::discriminant(y)
+            });
+        if !same {
+            let at = self.columns.iter().zip(&other.columns).position(|((a, _), (b, _))| a != b);
+            return Err(format!("tables differ at column {}", at.unwrap_or(self.columns.len().min(other.columns.len()))));
+        }
+        for ((_, a), (_, b)) in self.columns.iter_mut().zip(other.columns) {
+            a.append(b).expect("variants checked above");
+        }
+        Ok(())
+    }
+
     pub fn push(&mut self, name: impl Into<String>, column: Column) {
         self.columns.push((name.into(), column));
     }
@@ -500,6 +537,9 @@ fn writer_properties(path: &Path, metadata: &[(String, String)]) -> Result<Write
         .set_key_value_metadata(Some(key_values))
         .set_max_row_group_row_count(None)
         .set_max_row_group_bytes(None)
+        // Column-chunk min/max only: a page index per row group would grow a large study's
+        // footer (and the writer's memory) by tens of megabytes.
+        .set_statistics_enabled(EnabledStatistics::Chunk)
         .build())
 }
 

@@ -1,10 +1,11 @@
-//! Runs a study's instances in chunks: the instances of a chunk in parallel (rayon), the
-//! chunks in order, each chunk handed on as one table (one Parquet row group).
+//! Runs a study's instances in chunks: the instances of a chunk in parallel (rayon) or in one
+//! GPU call, the chunks in order, gathered into tables of at least [`ROW_GROUP_ROWS`] rows (one
+//! Parquet row group each).
 //!
 //! Determinism contract: every instance is integrated alone from inputs that depend on
 //! (seed, instance) — and, with `lhs`, the instance count — so a row is bitwise identical for
 //! any thread count, chunk size or shard split. Rows leave in increasing instance order
-//! because a chunk is complete before it is written; memory is bounded by one chunk.
+//! because a chunk is complete before it is written; memory is bounded by one row group.
 
 use super::outcome::{run_instance, InstanceError, Integration};
 use super::plan::{PlanError, StudyPlan};
@@ -67,6 +68,11 @@ pub enum StudyError {
     FatigueOnGpu,
 }
 
+/// Smallest row group handed to the sink, rows (the last may be smaller): chunks are gathered
+/// until then, because a Parquet writer keeps every row group's metadata until it closes, so
+/// chunk-sized groups would make a million-instance file's writer grow by tens of megabytes.
+pub const ROW_GROUP_ROWS: usize = 1024;
+
 /// Which backend integrates the instances.
 pub enum StudyBackend<'a> {
     /// The f64 CPU reference, instances of a chunk in parallel.
@@ -85,10 +91,11 @@ pub struct Execution {
     pub shard: Shard,
 }
 
-/// Integrates this shard's instances of `plan` on the CPU reference in f64, calling `sink`
-/// with each chunk's table in instance order and `progress` with the instances done. With
-/// fatigue, returns the spectra summed over this shard's completed instances (each chunk's
-/// records are added, then dropped: memory stays one chunk).
+/// Integrates this shard's instances of `plan` on `backend`, calling `sink` with tables of
+/// whole chunks (at least [`ROW_GROUP_ROWS`] rows but the last) in instance order and
+/// `progress` with the instances done. With fatigue, returns the spectra summed over this
+/// shard's completed instances (each chunk's records are added, then dropped). Memory stays
+/// one row group of rows plus one chunk of instances.
 pub fn run_study(
     plan: &StudyPlan,
     how: &Integration,
@@ -107,7 +114,7 @@ pub fn run_study(
     if how.fatigue.is_some() && matches!(backend, StudyBackend::Gpu(_)) {
         return Err(StudyError::FatigueOnGpu);
     }
-    let indices: Vec<u64> = exec.shard.instances(plan.instances()).collect();
+    let mut indices = exec.shard.instances(plan.instances()).peekable();
     let mut done = 0;
     let window_s = (how.window.n_to - how.window.n_from) as f64 * how.dt;
     let mut spectra = how.fatigue.map(|c| SpectraTotals::new(c, window_s, false));
@@ -115,7 +122,9 @@ pub fn run_study(
         StudyBackend::Cpu => exec.chunk.max(1),
         StudyBackend::Gpu(r) => exec.chunk.clamp(1, r.max_chunk()),
     };
-    for chunk in indices.chunks(chunk_size) {
+    let mut pending: Option<Table> = None;
+    while indices.peek().is_some() {
+        let chunk: Vec<u64> = indices.by_ref().take(chunk_size).collect();
         let inputs = pool.install(|| chunk.par_iter().map(|&i| plan.inputs(i)).collect::<Result<Vec<_>, _>>())?;
         let results = match backend {
             StudyBackend::Cpu => pool.install(|| {
@@ -131,7 +140,14 @@ pub fn run_study(
             .zip(results)
             .map(|(inputs, result)| Row { inputs, result })
             .collect();
-        sink(table(&rows, plan.scalar_columns(), how.fatigue.as_ref()))?;
+        let t = table(&rows, plan.scalar_columns(), how.fatigue.as_ref());
+        match pending.as_mut() {
+            Some(p) => p.append(t).expect("chunks of one study share a schema"),
+            None => pending = Some(t),
+        }
+        if pending.as_ref().is_some_and(|p| p.rows() >= ROW_GROUP_ROWS) {
+            sink(pending.take().expect("checked above"))?;
+        }
         if let Some(totals) = spectra.as_mut() {
             rows.iter()
                 .filter_map(|r| r.result.fatigue.as_ref())
@@ -139,6 +155,9 @@ pub fn run_study(
         }
         done += chunk.len() as u64;
         progress(done);
+    }
+    if let Some(p) = pending {
+        sink(p)?;
     }
     Ok(spectra)
 }
