@@ -537,9 +537,10 @@ fn writer_properties(path: &Path, metadata: &[(String, String)]) -> Result<Write
         .set_key_value_metadata(Some(key_values))
         .set_max_row_group_row_count(None)
         .set_max_row_group_bytes(None)
-        // Column-chunk min/max only: a page index per row group would grow a large study's
-        // footer (and the writer's memory) by tens of megabytes.
-        .set_statistics_enabled(EnabledStatistics::Chunk)
+        // No statistics: the writer keeps every row group's metadata until it closes, and
+        // per-column min/max (and page indexes) would grow a million-instance study's footer,
+        // and the writer's memory, by tens of megabytes.
+        .set_statistics_enabled(EnabledStatistics::None)
         .build())
 }
 

@@ -71,7 +71,7 @@ pub enum StudyError {
 /// Smallest row group handed to the sink, rows (the last may be smaller): chunks are gathered
 /// until then, because a Parquet writer keeps every row group's metadata until it closes, so
 /// chunk-sized groups would make a million-instance file's writer grow by tens of megabytes.
-pub const ROW_GROUP_ROWS: usize = 1024;
+pub const ROW_GROUP_ROWS: usize = 2048;
 
 /// Which backend integrates the instances.
 pub enum StudyBackend<'a> {
