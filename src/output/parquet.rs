@@ -303,12 +303,21 @@ impl Table {
     /// same order; on a mismatch nothing is changed and the first differing column is named.
     pub fn append(&mut self, other: Table) -> Result<(), String> {
         let same = self.columns.len() == other.columns.len()
-            && self.columns.iter().zip(&other.columns).all(|((a, x), (b, y))| {
-                a == b && std::mem::discriminant(x) == std::mem::discriminant(y)
-            });
+            && self
+                .columns
+                .iter()
+                .zip(&other.columns)
+                .all(|((a, x), (b, y))| a == b && std::mem::discriminant(x) == std::mem::discriminant(y));
         if !same {
-            let at = self.columns.iter().zip(&other.columns).position(|((a, _), (b, _))| a != b);
-            return Err(format!("tables differ at column {}", at.unwrap_or(self.columns.len().min(other.columns.len()))));
+            let at = self
+                .columns
+                .iter()
+                .zip(&other.columns)
+                .position(|((a, _), (b, _))| a != b);
+            return Err(format!(
+                "tables differ at column {}",
+                at.unwrap_or(self.columns.len().min(other.columns.len()))
+            ));
         }
         for ((_, a), (_, b)) in self.columns.iter_mut().zip(other.columns) {
             a.append(b).expect("variants checked above");
