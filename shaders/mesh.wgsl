@@ -1,7 +1,8 @@
 // CPU twin: src/model/mesh.rs — one parallel-axis gear mesh with time-varying stiffness,
 // profile error, loss of contact and optional backlash (MODEL.md §2). A mesh is evaluated at
 // its mesh position (an integer cycle and a small fraction, MODEL.md §6), its rigid
-// line-of-action compression δ and rate δ̇.
+// line-of-action compression δ and rate δ̇. The twin's per-pair forces (`MeshState::pair_force`)
+// feed the fatigue spectra, which run on the CPU reference only: this shader sums the pairs.
 
 /// One tooth's profile error `e(ξ) = pt + a·sin(2πξ) + b·cos(2πξ)` (MODEL.md §2), m.
 struct ToothError {

@@ -98,7 +98,7 @@ pub fn run(path: &Path, out: &Path, force: bool, backend: &Backend) -> anyhow::R
 }
 
 /// Fails when one of `paths` exists and `force` is not given.
-fn refuse_existing(paths: &[&Path], force: bool) -> anyhow::Result<()> {
+pub(super) fn refuse_existing(paths: &[&Path], force: bool) -> anyhow::Result<()> {
     match paths.iter().find(|p| p.exists()) {
         Some(p) if !force => anyhow::bail!("{} exists; pass --force to replace it", p.display()),
         _ => Ok(()),

@@ -62,9 +62,7 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<()> {
     let how = plan.integration();
     let prov = provenance(&scenario, args.backend);
     let part = args.out.join("instances").join(args.shard.file_name());
-    if part.exists() && !args.force {
-        bail!("{} exists; pass --force to replace it", part.display());
-    }
+    super::run::refuse_existing(&[&part], args.force)?;
     std::fs::create_dir_all(part.parent().expect("has a parent"))
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let exec = Execution {

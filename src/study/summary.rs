@@ -11,9 +11,6 @@ use crate::stats::quantile::quantile_sorted;
 use crate::stats::summary::Summary;
 use std::path::PathBuf;
 
-/// Boolean statistics a threshold may name (true counts as 1).
-pub const FLAG_STATISTICS: [&str; 3] = ["stalled", "diverged", "no_steady_state"];
-
 /// The rows of all parts, in instance order, read one column at a time.
 pub struct Rows {
     parts: Vec<PathBuf>,
