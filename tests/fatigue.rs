@@ -695,6 +695,7 @@ fn only_engagements_ending_inside_the_window_count() {
         fatigue.record(n, &o, &sp[..planets], &pr[..planets]);
     }
     let r = fatigue.finish(1e-3);
+    let teeth = &r.spectra.as_ref().unwrap().teeth;
     assert_rel(r.window_s, 0.038, 1e-12, "window length");
     for (g, ends, top) in [
         (ToothGroup::Sun, 8, 50),
@@ -702,15 +703,15 @@ fn only_engagements_ending_inside_the_window_count() {
         (ToothGroup::PlanetRingFlank, 7, 1),
         (ToothGroup::Ring, 7, 1),
     ] {
-        let cells = r.tooth_spectra.pooled(g);
+        let cells = teeth.pooled(g);
         let total: u64 = cells.iter().map(|c| c.halves / 2).sum();
         assert_eq!(total, ends * planets as u64, "{g:?}");
         // 50 kN is level 50, 1.0xx kN level 1, zero force level 0.
         assert_eq!(cells.last().unwrap().range_level, top, "{g:?}");
     }
-    let top = *r.tooth_spectra.pooled(ToothGroup::Sun).last().unwrap();
+    let top = *teeth.pooled(ToothGroup::Sun).last().unwrap();
     assert_eq!((top.mean_level2, top.halves), (50, 2 * planets as u64));
-    assert_eq!(r.tooth_spectra.clamped(ToothGroup::Sun), 0);
+    assert_eq!(teeth.clamped(ToothGroup::Sun), 0);
     // As a spectrum row: the cycle from the midpoint of level 0 (500 N) to that of level 50
     // (50.5 kN), range 50 ± 0.5 kN about 25.5 ± 0.25 kN, 4 in 0.038 s.
     let rows = spectrum_rows(
@@ -734,15 +735,18 @@ fn only_engagements_ending_inside_the_window_count() {
         "cycles per hour",
     );
     assert_eq!(r.life_h(0.0), f64::INFINITY);
-    let per_tooth: Vec<_> = r.tooth_spectra.per_tooth(ToothGroup::PlanetRingFlank).collect();
+    let per_tooth: Vec<_> = teeth.per_tooth(ToothGroup::PlanetRingFlank).collect();
     assert_eq!(per_tooth.len(), 7 * planets);
     assert_eq!(per_tooth[0].0.signal(), "tooth_planet_1_ringflank_18");
-    let clamped: BTreeMap<String, u64> = r.signals.iter().map(|(s, c)| (s.name(), c.clamped)).collect();
-    assert_eq!(clamped["sun_shaft_torque"], 0);
-    assert_eq!(clamped["drum_shaft_torque"], 1);
-    assert_eq!(clamped["sp_force_4"], 0);
-    assert_eq!(r.signals.len(), 2 * planets + 2);
-    assert_eq!(r.signals[planets].0, Signal::PlanetRing(0));
+    let clamped: BTreeMap<String, u64> = r.clamped.iter().cloned().collect();
+    assert_eq!(clamped["clamped_sun_shaft_torque"], 0);
+    assert_eq!(clamped["clamped_drum_shaft_torque"], 1);
+    assert_eq!(clamped["clamped_sp_force_4"], 0);
+    assert_eq!(clamped["clamped_tooth_sun"], 0);
+    assert_eq!(r.clamped.len(), 2 * planets + 2 + 4);
+    let signals = &r.spectra.as_ref().unwrap().signals;
+    assert_eq!(signals.len(), 2 * planets + 2);
+    assert_eq!(signals[planets].0, Signal::PlanetRing(0));
     assert!(r.tooth_damage.is_none() && r.shaft_damage.is_none());
 }
 

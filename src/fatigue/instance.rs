@@ -10,7 +10,7 @@ use super::engagement::{EngagementTracker, MeshTeeth};
 use super::levels::Levels;
 use super::rainflow::{RainflowCounter, SignalCycles};
 use super::sn::{ShaftSn, ToothSn};
-use super::teeth::{StageTeeth, ToothDamageRecord, ToothLoads, ToothSpectra};
+use super::teeth::{StageTeeth, ToothDamageRecord, ToothGroup, ToothLoads, ToothSpectra};
 use crate::model::design::PlanetaryDesign;
 use crate::model::initial::Start;
 use crate::model::mesh::MeshState;
@@ -97,6 +97,20 @@ impl Signal {
             Signal::DrumShaft => "drum_shaft_torque".to_string(),
         }
     }
+
+    /// `clamped_<name>`.
+    pub fn clamped_name(self) -> String {
+        format!("clamped_{}", self.name())
+    }
+
+    /// The signals of a stage with `planets` planets in record order: the sun–planet meshes,
+    /// the planet–ring meshes, the sun shaft, the drum shaft.
+    pub fn all(planets: u32) -> Vec<Signal> {
+        let mut out: Vec<Signal> = (0..planets).map(Signal::SunPlanet).collect();
+        out.extend((0..planets).map(Signal::PlanetRing));
+        out.extend([Signal::SunShaft, Signal::DrumShaft]);
+        out
+    }
 }
 
 /// Shaft Miner sums of the window.
@@ -106,14 +120,26 @@ pub struct ShaftDamage {
     pub drum: f64,
 }
 
+/// One instance's own spectra.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InstanceSpectra {
+    /// Rainflow counts: the sun–planet meshes, the planet–ring meshes, then the two shafts.
+    pub signals: Vec<(Signal, SignalCycles)>,
+    pub teeth: ToothSpectra,
+}
+
 /// One instance's fatigue results.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FatigueRecord {
     /// Window length `(n_to − n_from)·dt`, s.
     pub window_s: f64,
-    /// Rainflow counts: the sun–planet meshes, the planet–ring meshes, then the two shafts.
-    pub signals: Vec<(Signal, SignalCycles)>,
-    pub tooth_spectra: ToothSpectra,
+    /// `(clamped_<signal>, count)`: samples outside the range of each rainflow signal (the
+    /// sun–planet meshes, the planet–ring meshes, the two shafts), then tooth peaks above the
+    /// range of each tooth group ([`ToothGroup::ALL`] order).
+    pub clamped: Vec<(String, u64)>,
+    /// The instance's own spectra (CPU reference); `None` where the GPU backend summed a
+    /// chunk's spectra on the device.
+    pub spectra: Option<InstanceSpectra>,
     pub tooth_damage: Option<ToothDamageRecord>,
     pub shaft_damage: Option<ShaftDamage>,
 }
@@ -211,11 +237,13 @@ impl InstanceFatigue {
         });
         signals.push((Signal::SunShaft, sun));
         signals.push((Signal::DrumShaft, drum));
-        let (tooth_spectra, tooth_damage) = self.teeth.finish();
+        let (teeth, tooth_damage) = self.teeth.finish();
+        let mut clamped: Vec<(String, u64)> = signals.iter().map(|(s, c)| (s.clamped_name(), c.clamped)).collect();
+        clamped.extend(ToothGroup::ALL.map(|g| (g.clamped_name(), teeth.clamped(g))));
         FatigueRecord {
             window_s,
-            signals,
-            tooth_spectra,
+            clamped,
+            spectra: Some(InstanceSpectra { signals, teeth }),
             tooth_damage,
             shaft_damage,
         }

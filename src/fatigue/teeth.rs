@@ -50,6 +50,11 @@ impl ToothGroup {
         format!("tooth_{}", self.name())
     }
 
+    /// `clamped_tooth_<name>`.
+    pub fn clamped_name(self) -> String {
+        format!("clamped_{}", self.signal())
+    }
+
     /// The flank of a planet group, `"sunflank"` or `"ringflank"` (`""` for sun and ring).
     fn flank(self) -> &'static str {
         match self {

@@ -3,7 +3,7 @@
 //! spectra pooled per gear and flank (per tooth too in `run`), summed over instances.
 
 use crate::fatigue::histogram::Cell;
-use crate::fatigue::instance::{FatigueConfig, FatigueRecord};
+use crate::fatigue::instance::{FatigueConfig, FatigueRecord, InstanceSpectra};
 use crate::fatigue::levels::Levels;
 use crate::fatigue::spectra::{spectrum_rows, SpectrumKind};
 use crate::fatigue::teeth::ToothGroup;
@@ -44,10 +44,19 @@ impl SpectraTotals {
         }
     }
 
-    /// Adds one instance's spectra.
+    /// Adds one instance's own spectra (a record without them is counted by
+    /// [`SpectraTotals::add_pooled`]).
     pub fn add(&mut self, r: &FatigueRecord) {
-        self.instances += 1;
-        for (signal, cycles) in &r.signals {
+        if let Some(s) = &r.spectra {
+            self.add_pooled(1, s);
+        }
+    }
+
+    /// Adds the spectra of `instances` instances summed together (one instance's own, or a
+    /// GPU chunk's).
+    pub fn add_pooled(&mut self, instances: u64, s: &InstanceSpectra) {
+        self.instances += instances;
+        for (signal, cycles) in &s.signals {
             self.add_cells(
                 signal.name(),
                 SpectrumKind::Rainflow,
@@ -57,9 +66,9 @@ impl SpectraTotals {
         }
         let mesh = self.config.mesh;
         for g in ToothGroup::ALL {
-            self.add_cells(g.signal(), SpectrumKind::Engagement, mesh, r.tooth_spectra.pooled(g));
+            self.add_cells(g.signal(), SpectrumKind::Engagement, mesh, s.teeth.pooled(g));
             if self.per_tooth {
-                for (id, cells) in r.tooth_spectra.per_tooth(g) {
+                for (id, cells) in s.teeth.per_tooth(g) {
                     self.add_cells(id.signal(), SpectrumKind::Engagement, mesh, cells);
                 }
             }
@@ -164,17 +173,4 @@ impl SpectraTotals {
             ("drumdrive.fatigue.instances".into(), self.instances.to_string()),
         ]
     }
-}
-
-/// The clamp counts of a record, `clamped_<signal>` (tooth groups included).
-pub fn clamped_counts(r: &FatigueRecord) -> Vec<(String, u64)> {
-    let mut out: Vec<(String, u64)> = r
-        .signals
-        .iter()
-        .map(|(s, c)| (format!("clamped_{}", s.name()), c.clamped))
-        .collect();
-    for g in ToothGroup::ALL {
-        out.push((format!("clamped_{}", g.signal()), r.tooth_spectra.clamped(g)));
-    }
-    out
 }

@@ -2,10 +2,9 @@
 
 use super::inputs::InstanceInputs;
 use super::outcome::{InstanceFate, InstanceResult};
-use crate::fatigue::instance::{FatigueConfig, FatigueRecord, ShaftDamage};
+use crate::fatigue::instance::{FatigueConfig, FatigueRecord, ShaftDamage, Signal};
 use crate::fatigue::teeth::{ToothGroup, WorstTooth};
 use crate::output::parquet::{Column, Table};
-use crate::output::spectra::clamped_counts;
 use crate::stats::instance::{Extreme, StatRecord};
 
 /// Statistic columns that are numbers (the summary describes each); in file order.
@@ -233,10 +232,7 @@ fn push_fatigue(t: &mut Table, rows: &[Row], config: &FatigueConfig) {
     let records: Vec<Option<&FatigueRecord>> = rows.iter().map(|r| r.result.fatigue.as_ref()).collect();
     let planets = rows.first().map_or(0, |r| r.inputs.records.planets.len());
     for (k, name) in clamped_names(planets).into_iter().enumerate() {
-        let col = records
-            .iter()
-            .map(|r| r.map(|r| clamped_counts(r)[k].1 as i64))
-            .collect();
+        let col = records.iter().map(|r| r.map(|r| r.clamped[k].1 as i64)).collect();
         t.push(name, Column::OptI64(col));
     }
     if config.tooth.is_some() {
@@ -284,15 +280,13 @@ fn push_fatigue(t: &mut Table, rows: &[Row], config: &FatigueConfig) {
     }
 }
 
-/// `clamped_<signal>` names in the order of [`clamped_counts`]: meshes, shafts, tooth groups.
+/// `clamped_<signal>` names in the order of `FatigueRecord::clamped`: meshes, shafts, tooth groups.
 fn clamped_names(planets: usize) -> Vec<String> {
-    let mut names: Vec<String> = Vec::new();
-    for kind in ["sp_force", "pr_force"] {
-        names.extend((1..=planets).map(|n| format!("clamped_{kind}_{n}")));
-    }
-    names.push("clamped_sun_shaft_torque".into());
-    names.push("clamped_drum_shaft_torque".into());
-    names.extend(ToothGroup::ALL.iter().map(|g| format!("clamped_{}", g.signal())));
+    let mut names: Vec<String> = Signal::all(planets as u32)
+        .into_iter()
+        .map(Signal::clamped_name)
+        .collect();
+    names.extend(ToothGroup::ALL.map(ToothGroup::clamped_name));
     names
 }
 
