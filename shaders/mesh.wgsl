@@ -1,8 +1,7 @@
 // CPU twin: src/model/mesh.rs — one parallel-axis gear mesh with time-varying stiffness,
 // profile error, loss of contact and optional backlash (MODEL.md §2). A mesh is evaluated at
 // its mesh position (an integer cycle and a small fraction, MODEL.md §6), its rigid
-// line-of-action compression δ and rate δ̇. The twin's per-pair forces (`MeshState::pair_force`)
-// feed the fatigue spectra, which run on the CPU reference only: this shader sums the pairs.
+// line-of-action compression δ and rate δ̇. The per-pair forces feed the tooth spectra.
 
 /// One tooth's profile error `e(ξ) = pt + a·sin(2πξ) + b·cos(2πξ)` (MODEL.md §2), m.
 struct ToothError {
@@ -42,6 +41,9 @@ struct MeshState {
     // Bit j: pair j in the zone (ξj < 1); bit j: pair j in contact (δj > 0).
     in_zone: u32,
     contact: u32,
+    // Force of pair j, N (zero outside the zone; the mean-stiffness variant shares F in
+    // proportion to the pairs' stiffnesses).
+    pair_force: array<real, 4>,
 }
 
 /// Where a mesh is: Φ's integer part, the small part `frac(Φ) + local + γ`, and the first
@@ -70,7 +72,7 @@ fn evaluate_mesh(law: MeshLaw, pos: MeshPosition, delta: real, delta_rate: real)
     let fl = floor(pos.small);
     let frac = pos.small - fl;
     let cycle = pos.phi_int + i32(fl);
-    var out = MeshState(real(0), delta, cycle, 0u, 0u);
+    var out = MeshState(real(0), delta, cycle, 0u, 0u, array<real, 4>(real(0), real(0), real(0), real(0)));
     // Mean-stiffness variant: stiffness-weighted error of the pairs in the zone.
     var k_sum = real(0);
     var ke_sum = real(0);
@@ -93,13 +95,18 @@ fn evaluate_mesh(law: MeshLaw, pos: MeshPosition, delta: real, delta_rate: real)
         if (law.mean_variant != 0u) {
             k_sum += kp;
             ke_sum += kp * e;
+            out.pair_force[j] = kp;
         } else {
-            out.force += contact_force(kp, kp * law.c_over_k, dj, delta_rate, law);
+            out.pair_force[j] = contact_force(kp, kp * law.c_over_k, dj, delta_rate, law);
+            out.force += out.pair_force[j];
         }
     }
     if (law.mean_variant != 0u) {
         let e_bar = ke_sum / k_sum;
         out.force = contact_force(law.k_mean, law.c_mesh, delta - e_bar, delta_rate, law);
+        let share = out.force / k_sum;
+        let f = out.pair_force;
+        out.pair_force = array<real, 4>(f[0] * share, f[1] * share, f[2] * share, f[3] * share);
     }
     return out;
 }

@@ -1,7 +1,7 @@
 // CPU twin: src/backends/cpu/step.rs — one fixed-step classical RK4 step (MODEL.md §6); and
 // the entry point, which does for a bounded number of steps what `Integrator::step` and
-// `run_case` do on the CPU: step, test for divergence, record the statistics (and the rows
-// of a time series).
+// `run_case` do on the CPU: step, test for divergence, record the statistics, the fatigue
+// counts when the chunk asks for them (and the rows of a time series).
 //
 // The first stage of a step is the evaluation at its start, made at one place in the loop for
 // every state, also the first of a dispatch: it is recomputed from the stored state, so the
@@ -155,6 +155,11 @@ fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
     }
     let p = instances[i];
     var acc = accumulators[i];
+    let with_fatigue = fatigue_control.enabled != 0u;
+    var fa: FatigueAcc;
+    if (with_fatigue) {
+        fa = fatigue[i];
+    }
     let n0 = st.n;
     let goal = n0 + min(control.steps_per_dispatch, control.n_stop - n0);
     var n = n0;
@@ -173,6 +178,9 @@ fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
             }
             let o = observe(p, k1);
             acc = record(acc, control.window, n, o, k1, p);
+            if (with_fatigue) {
+                record_fatigue(&fa, i, n, p, o, k1);
+            }
             write_row(n, o, k1);
         }
         if (n >= goal) {
@@ -203,4 +211,7 @@ fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
     }
     states[i] = st;
     accumulators[i] = acc;
+    if (with_fatigue) {
+        fatigue[i] = fa;
+    }
 }

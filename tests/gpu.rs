@@ -63,6 +63,7 @@ fn baseline_bounds() -> LoopBounds {
         pairs_pr: 2,
         pulses: 1,
         hardness: 2,
+        fatigue_levels: 0,
     }
 }
 

@@ -59,17 +59,22 @@ pub fn run(path: &Path, out: &Path, force: bool, backend: &Backend) -> anyhow::R
             }
         }
         Backend::Gpu { runner, .. } => {
-            if fatigue.is_some() {
-                anyhow::bail!("fatigue spectra are computed on the CPU reference only for now; use --backend cpu");
-            }
-            let o = runner.run_series(&params, &initial, steps, record_every, window, DEFAULT_MAX_COMPRESSION)?;
+            let o = runner.run_series(
+                &params,
+                &initial,
+                steps,
+                record_every,
+                window,
+                DEFAULT_MAX_COMPRESSION,
+                fatigue.as_ref(),
+            )?;
             let mut series = TimeSeries::new(params.planets, params.motor.has_currents);
             o.rows.iter().for_each(|r| series.push(r));
             Outcome {
                 fate: o.fate,
                 series,
                 stats: o.stats,
-                fatigue: None,
+                fatigue: o.fatigue,
             }
         }
     };

@@ -5,9 +5,10 @@ use super::backend::{gpu_context, PrecisionArg};
 use super::study::resolved_scenario;
 use crate::backends::gpu::{GpuStudyRunner, Precision, Tuning};
 use crate::output::parquet::write_table;
+use crate::output::spectra::SpectraTotals;
 use crate::study::outcome::{instance_params, run_instance, InstanceResult};
 use crate::study::plan::StudyPlan;
-use crate::study::validate::{compare, f32_checks, f64_checks, table, Line, Pair};
+use crate::study::validate::{compare, f32_checks, f64_checks, fatigue_lines, table, Line, Pair};
 use rayon::prelude::*;
 use std::path::Path;
 use std::process::ExitCode;
@@ -48,8 +49,7 @@ pub fn validate(
         Ok(p) => p,
         Err(e) => return failure(&e),
     };
-    let mut how = plan.integration();
-    how.fatigue = None;
+    let how = plan.integration();
     let inputs = match (0..instances)
         .into_par_iter()
         .map(|i| plan.inputs(i))
@@ -67,9 +67,13 @@ pub fn validate(
         Err(e) => return failure(&e),
     };
     let mut gpu: Vec<InstanceResult> = Vec::with_capacity(inputs.len());
+    let mut gpu_spectra = Vec::new();
     for chunk in inputs.chunks(runner.max_chunk().max(1)) {
         match runner.run_chunk(chunk, &how) {
-            Ok(r) => gpu.extend(r),
+            Ok(r) => {
+                gpu.extend(r.results);
+                gpu_spectra.extend(r.spectra);
+            }
             Err(e) => return device(&e),
         }
     }
@@ -98,7 +102,19 @@ pub fn validate(
             }
         })
         .collect();
-    let lines = compare(&pairs, &checks);
+    let mut lines = compare(&pairs, &checks);
+    if let Some(config) = how.fatigue {
+        let window_s = (how.window.n_to - how.window.n_from) as f64 * how.dt;
+        let mut cpu_totals = SpectraTotals::new(config, window_s, false);
+        cpu.iter()
+            .filter_map(|r| r.fatigue.as_ref())
+            .for_each(|f| cpu_totals.add(f));
+        let mut gpu_totals = SpectraTotals::new(config, window_s, false);
+        gpu_spectra
+            .iter()
+            .for_each(|p| gpu_totals.add_pooled(p.instances, &p.spectra));
+        lines.extend(fatigue_lines(&pairs, &cpu_totals, &gpu_totals));
+    }
     let info = context.adapter_info();
     println!(
         "validate: {instances} instances, {:?} shaders on {} ({} {})",
@@ -119,12 +135,12 @@ pub fn validate(
 
 fn print_lines(lines: &[Line]) {
     println!(
-        "{:<28} {:>9} {:>9} {:>8} {:>12} {:>11} {:>9} {:>7} {:>6} result",
+        "{:<32} {:>9} {:>9} {:>8} {:>12} {:>11} {:>9} {:>7} {:>6} result",
         "statistic", "tol_rel", "floor", "compared", "worst_abs", "worst_rel", "instance", "beyond", ">5x"
     );
     for l in lines {
         println!(
-            "{:<28} {:>9.1e} {:>9.1e} {:>8} {:>12.4e} {:>11.3e} {:>9} {:>7} {:>6} {}",
+            "{:<32} {:>9.1e} {:>9.1e} {:>8} {:>12.4e} {:>11.3e} {:>9} {:>7} {:>6} {}",
             l.statistic,
             l.tol.rel,
             l.tol.floor,

@@ -41,6 +41,14 @@ impl CycleHistogram {
         }
     }
 
+    /// A histogram of `levels` levels from its half-cycle counts in the triangle layout
+    /// (`L(L − 1)/2` of them, cell `b(b − 1)/2 + a` for `a < b`): what a GPU chunk counted.
+    pub fn from_halves(levels: u32, halves: Vec<u64>) -> CycleHistogram {
+        let l = levels as usize;
+        assert_eq!(halves.len(), l * l.saturating_sub(1) / 2, "cells of {levels} levels");
+        CycleHistogram { levels, halves }
+    }
+
     /// Number of levels `L`.
     pub fn levels(&self) -> u32 {
         self.levels

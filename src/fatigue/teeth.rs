@@ -107,7 +107,7 @@ impl StageTeeth {
     }
 
     /// Flanks of a group: `zs`, `N·zp`, `N·zp`, `zr`.
-    fn flanks(&self, g: ToothGroup) -> usize {
+    pub fn flanks(&self, g: ToothGroup) -> usize {
         match g {
             ToothGroup::Sun => self.zs as usize,
             ToothGroup::PlanetSunFlank | ToothGroup::PlanetRingFlank => (self.planets * self.zp) as usize,
@@ -179,6 +179,22 @@ impl ToothSpectra {
         self.counts[g as usize][slot * self.levels.count() as usize + q.level as usize] += 1;
     }
 
+    /// Spectra from engagement counts per flank and level (`counts[g][slot·L + q]`) and the
+    /// peaks above the range per group: what a GPU chunk counted.
+    pub fn from_counts(levels: Levels, teeth: StageTeeth, counts: [Vec<u64>; 4], clamped: [u64; 4]) -> ToothSpectra {
+        let l = levels.count() as usize;
+        for g in ToothGroup::ALL {
+            assert_eq!(counts[g as usize].len(), teeth.flanks(g) * l, "counts of {g:?}");
+        }
+        ToothSpectra {
+            levels,
+            zero: levels.quantise(0.0).level,
+            teeth,
+            counts,
+            clamped,
+        }
+    }
+
     /// Peaks of group `g` above the range.
     pub fn clamped(&self, g: ToothGroup) -> u64 {
         self.clamped[g as usize]
@@ -246,18 +262,19 @@ impl ToothDamageRecord {
     }
 }
 
-/// Miner sums per flank, by slot as in [`ToothSpectra`].
+/// Miner sums per flank, by slot as in [`ToothSpectra`] (the GPU backend reads them back
+/// into this form).
 #[derive(Debug, Clone, PartialEq)]
-struct ToothDamage {
-    sn: ToothSn,
+pub struct ToothDamage {
+    pub sn: ToothSn,
     /// Bending of sun, planet and ring teeth.
-    bending_sun: Vec<f64>,
-    bending_planet: Vec<f64>,
-    bending_ring: Vec<f64>,
+    pub bending_sun: Vec<f64>,
+    pub bending_planet: Vec<f64>,
+    pub bending_ring: Vec<f64>,
     /// Contact per group.
-    contact: [Vec<f64>; 4],
+    pub contact: [Vec<f64>; 4],
     /// A planet tooth's last sun-flank peak still waiting for its ring-flank partner, N.
-    pending_sun: Vec<Option<f64>>,
+    pub pending_sun: Vec<Option<f64>>,
 }
 
 impl ToothDamage {
@@ -295,7 +312,7 @@ impl ToothDamage {
     }
 
     /// Counts the sun-flank peaks still waiting as half cycles; the worst flank per column.
-    fn finish(mut self, teeth: StageTeeth) -> ToothDamageRecord {
+    pub fn finish(mut self, teeth: StageTeeth) -> ToothDamageRecord {
         for slot in 0..self.pending_sun.len() {
             if let Some(alone) = self.pending_sun[slot].take() {
                 self.bending_planet[slot] += 0.5 * self.sn.bending_damage(alone);

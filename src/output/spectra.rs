@@ -160,6 +160,14 @@ impl SpectraTotals {
         t
     }
 
+    /// Total cycles per signal (half cycles as ½).
+    pub fn total_cycles(&self) -> BTreeMap<String, f64> {
+        self.cells
+            .iter()
+            .map(|(signal, (_, _, cells))| (signal.clone(), cells.values().sum::<u64>() as f64 / 2.0))
+            .collect()
+    }
+
     /// `drumdrive.fatigue.L`, `.range.<signal>`, `.window_s`, `.instances`.
     pub fn metadata(&self) -> Vec<(String, String)> {
         let range = |l: &Levels| format!("[{:e}, {:e}]", l.lo(), l.hi());

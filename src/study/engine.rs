@@ -64,8 +64,6 @@ pub enum StudyError {
     Threads { threads: usize, message: String },
     #[error(transparent)]
     Gpu(#[from] crate::backends::gpu::GpuError),
-    #[error("fatigue spectra are computed on the CPU reference only for now; run this study with --backend cpu")]
-    FatigueOnGpu,
 }
 
 /// Smallest row group handed to the sink, rows (the last may be smaller): chunks are gathered
@@ -94,7 +92,8 @@ pub struct Execution {
 /// Integrates this shard's instances of `plan` on `backend`, calling `sink` with tables of
 /// whole chunks (at least [`ROW_GROUP_ROWS`] rows but the last) in instance order and
 /// `progress` with the instances done. With fatigue, returns the spectra summed over this
-/// shard's completed instances (each chunk's records are added, then dropped). Memory stays
+/// shard's completed instances (each chunk's records or, on the GPU, its device sums are
+/// added, then dropped). Memory stays
 /// one row group of rows plus one chunk of instances.
 pub fn run_study(
     plan: &StudyPlan,
@@ -111,9 +110,6 @@ pub fn run_study(
             threads: exec.threads,
             message: e.to_string(),
         })?;
-    if how.fatigue.is_some() && matches!(backend, StudyBackend::Gpu(_)) {
-        return Err(StudyError::FatigueOnGpu);
-    }
     let mut indices = exec.shard.instances(plan.instances()).peekable();
     let mut done = 0;
     let window_s = (how.window.n_to - how.window.n_from) as f64 * how.dt;
@@ -126,14 +122,20 @@ pub fn run_study(
     while indices.peek().is_some() {
         let chunk: Vec<u64> = indices.by_ref().take(chunk_size).collect();
         let inputs = pool.install(|| chunk.par_iter().map(|&i| plan.inputs(i)).collect::<Result<Vec<_>, _>>())?;
-        let results = match backend {
-            StudyBackend::Cpu => pool.install(|| {
-                inputs
-                    .par_iter()
-                    .map(|x| run_instance::<f64>(x, how))
-                    .collect::<Result<Vec<_>, _>>()
-            })?,
-            StudyBackend::Gpu(runner) => runner.run_chunk(&inputs, how)?,
+        let (results, pooled) = match backend {
+            StudyBackend::Cpu => {
+                let results = pool.install(|| {
+                    inputs
+                        .par_iter()
+                        .map(|x| run_instance::<f64>(x, how))
+                        .collect::<Result<Vec<_>, _>>()
+                })?;
+                (results, Vec::new())
+            }
+            StudyBackend::Gpu(runner) => {
+                let chunk = runner.run_chunk(&inputs, how)?;
+                (chunk.results, chunk.spectra)
+            }
         };
         let rows: Vec<Row> = inputs
             .into_iter()
@@ -149,9 +151,11 @@ pub fn run_study(
             sink(pending.take().expect("checked above"))?;
         }
         if let Some(totals) = spectra.as_mut() {
+            // The CPU's records carry their own spectra, the GPU's chunk sums them.
             rows.iter()
                 .filter_map(|r| r.result.fatigue.as_ref())
                 .for_each(|f| totals.add(f));
+            pooled.iter().for_each(|p| totals.add_pooled(p.instances, &p.spectra));
         }
         done += chunk.len() as u64;
         progress(done);

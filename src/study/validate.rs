@@ -5,9 +5,17 @@
 //! 99 % of the compared instances are within tolerance and none is beyond 5× it. Instances
 //! where either backend stalls or diverges, or where the CPU slip comes within 2 % of the
 //! breakdown slip, are compared on their flags only.
+//!
+//! With fatigue (issue: fatigue spectra, item 6) every damage column passes when at least
+//! 99 % of the instances compared are within 25 % (damage is a high power of the load: a
+//! 1 % force difference moves contact damage by 13 %), and every rainflow and engagement
+//! signal's total cycles, summed over the instances, agree within 2 %.
 
 use super::outcome::{InstanceFate, InstanceResult};
+use super::rows::TOOTH_DAMAGE_NAMES;
+use crate::fatigue::instance::FatigueRecord;
 use crate::output::parquet::{Column, Table};
+use crate::output::spectra::SpectraTotals;
 use crate::stats::instance::StatRecord;
 
 /// `|g − c| ≤ rel·|c| + floor`.
@@ -151,9 +159,73 @@ pub fn compare(pairs: &[Pair], checks: &[Check]) -> Vec<Line> {
 }
 
 fn line(pairs: &[Pair], check: &Check) -> Line {
+    let get = |r: &InstanceResult| r.stats.and_then(|s| (check.get)(&s));
+    let mut l = value_line(pairs, check.name, check.tol, &get);
+    l.passed = l.beyond_5x == 0 && l.passed;
+    l
+}
+
+/// Relative tolerance of a per-instance damage.
+pub const DAMAGE_TOLERANCE: f64 = 0.25;
+
+/// Relative tolerance of a signal's total cycles.
+pub const CYCLES_TOLERANCE: f64 = 0.02;
+
+/// The fatigue lines: one per damage column the records have (`damage_<name>`,
+/// `damage_shaft_{sun,drum}`), then one per signal of either spectra total
+/// (`cycles_<signal>`).
+pub fn fatigue_lines(pairs: &[Pair], cpu: &SpectraTotals, gpu: &SpectraTotals) -> Vec<Line> {
+    let tol = Tolerance {
+        rel: DAMAGE_TOLERANCE,
+        floor: 0.0,
+    };
+    let mut getters: Vec<(String, Box<dyn Fn(&FatigueRecord) -> Option<f64>>)> = Vec::new();
+    for (k, name) in TOOTH_DAMAGE_NAMES.iter().enumerate() {
+        getters.push((
+            format!("damage_{name}"),
+            Box::new(move |f| f.tooth_damage.map(|d| d.columns()[k].1.damage)),
+        ));
+    }
+    getters.push(("damage_shaft_sun".into(), Box::new(|f| f.shaft_damage.map(|d| d.sun))));
+    getters.push(("damage_shaft_drum".into(), Box::new(|f| f.shaft_damage.map(|d| d.drum))));
+    let mut lines: Vec<Line> = getters
+        .iter()
+        .map(|(name, get)| value_line(pairs, name, tol, &|r| r.fatigue.as_ref().and_then(get)))
+        .filter(|l| l.compared > 0)
+        .collect();
+    let (c, g) = (cpu.total_cycles(), gpu.total_cycles());
+    let signals: std::collections::BTreeSet<&String> = c.keys().chain(g.keys()).collect();
+    for signal in signals {
+        let (cv, gv) = (
+            c.get(signal).copied().unwrap_or(0.0),
+            g.get(signal).copied().unwrap_or(0.0),
+        );
+        let diff = (gv - cv).abs();
+        let within = diff <= CYCLES_TOLERANCE * cv.abs();
+        lines.push(Line {
+            statistic: format!("cycles_{signal}"),
+            tol: Tolerance {
+                rel: CYCLES_TOLERANCE,
+                floor: 0.0,
+            },
+            compared: 1,
+            worst_abs: diff,
+            worst_rel: if cv != 0.0 { diff / cv.abs() } else { 0.0 },
+            worst_instance: None,
+            beyond: u64::from(!within),
+            beyond_5x: u64::from(diff > 5.0 * CYCLES_TOLERANCE * cv.abs()),
+            passed: within,
+        });
+    }
+    lines
+}
+
+/// A statistic `get` of every pair not compared on flags only, within `tol` for at least
+/// 99 % of them (`passed`; callers may add rules).
+fn value_line(pairs: &[Pair], name: &str, tol: Tolerance, get: &dyn Fn(&InstanceResult) -> Option<f64>) -> Line {
     let mut l = Line {
-        statistic: check.name.into(),
-        tol: check.tol,
+        statistic: name.into(),
+        tol: tol,
         compared: 0,
         worst_abs: 0.0,
         worst_rel: 0.0,
@@ -164,15 +236,12 @@ fn line(pairs: &[Pair], check: &Check) -> Line {
     };
     let mut worst_excess = f64::NEG_INFINITY;
     for p in pairs.iter().filter(|p| !p.flags_only()) {
-        let (Some(c), Some(g)) = (
-            p.cpu.stats.and_then(|s| (check.get)(&s)),
-            p.gpu.stats.and_then(|s| (check.get)(&s)),
-        ) else {
+        let (Some(c), Some(g)) = (get(p.cpu), get(p.gpu)) else {
             continue;
         };
         l.compared += 1;
         let diff = (g - c).abs();
-        let allowed = check.tol.rel * c.abs() + check.tol.floor;
+        let allowed = tol.rel * c.abs() + tol.floor;
         l.worst_abs = l.worst_abs.max(diff);
         if c != 0.0 {
             l.worst_rel = l.worst_rel.max(diff / c.abs());
@@ -195,7 +264,7 @@ fn line(pairs: &[Pair], check: &Check) -> Line {
             l.beyond_5x += 1;
         }
     }
-    l.passed = l.beyond_5x == 0 && (l.beyond as f64) <= 0.01 * l.compared as f64;
+    l.passed = (l.beyond as f64) <= 0.01 * l.compared as f64;
     l
 }
 

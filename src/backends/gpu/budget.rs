@@ -24,8 +24,16 @@
 //!   evaluation and its record, the cursor's advances K, the probe 2:
 //!   `fixed = 4 + E + R + K`.
 //!
+//! With fatigue on L levels (`shaders/fatigue.wgsl`) recording a state also makes, per
+//! state, the two planet loops 2(N + 1), four pair loops of 5 passes per planet 20N, and per
+//! each of the 2N + 2 samples the closing pass of its cycle loop and, amortised, one closed
+//! cycle (a cycle removes two stack points, which were there at the start of the dispatch,
+//! at most 2L − 1, or were pushed in it, at most one per sample): `F = 26N + 6` per state,
+//! and `(2N + 2)·L` once per dispatch.
+//!
 //! Steps per dispatch `S = floor((32 768 − fixed) / per step)`. The baseline (N = 4,
-//! P_E = P_I = 2, one pulse, H = 2): E = 36, R = 15, per step 161, fixed 56, S = 203.
+//! P_E = P_I = 2, one pulse, H = 2): E = 36, R = 15, per step 161, fixed 56, S = 203; with
+//! fatigue on 64 levels F = 110, per step 271, fixed 806, S = 117.
 
 /// Loop passes one dispatch may use: half of lavapipe's 65 535, a margin for the driver.
 pub const DISPATCH_BUDGET: u64 = 32_768;
@@ -39,6 +47,8 @@ pub struct LoopBounds {
     pub pulses: u64,
     /// Most passes of one hardness loop ([`hardness_passes`]).
     pub hardness: u64,
+    /// Fatigue levels L (0: no fatigue counts).
+    pub fatigue_levels: u64,
 }
 
 impl LoopBounds {
@@ -50,6 +60,7 @@ impl LoopBounds {
             pairs_pr: self.pairs_pr.max(o.pairs_pr),
             pulses: self.pulses.max(o.pulses),
             hardness: self.hardness.max(o.hardness),
+            fatigue_levels: self.fatigue_levels.max(o.fatigue_levels),
         }
     }
 
@@ -59,9 +70,11 @@ impl LoopBounds {
         2 * (n + 1) + n * (self.pairs_sp + self.pairs_pr + 2) + self.hardness
     }
 
-    /// `R`: passes of recording one state.
+    /// `R` (+ `F` with fatigue): passes of recording one state.
     pub fn per_record(&self) -> u64 {
-        3 * (self.planets + 1)
+        let n = self.planets;
+        let fatigue = if self.fatigue_levels > 0 { 26 * n + 6 } else { 0 };
+        3 * (n + 1) + fatigue
     }
 
     /// Passes per step.
@@ -71,7 +84,8 @@ impl LoopBounds {
 
     /// Passes once per dispatch.
     pub fn fixed(&self) -> u64 {
-        4 + self.per_evaluation() + self.per_record() + self.pulses
+        let residues = (2 * self.planets + 2) * self.fatigue_levels;
+        4 + self.per_evaluation() + self.per_record() + self.pulses + residues
     }
 
     /// The most steps a dispatch may take within [`DISPATCH_BUDGET`] (at least 1).

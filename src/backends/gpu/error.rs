@@ -32,4 +32,12 @@ pub enum GpuError {
     UnsupportedMotor(&'static str),
     #[error("{0} does not fit the GPU backend's 32-bit step and cycle counters")]
     OutOfRange(String),
+    #[error(
+        "instance {instance}: the GPU left the rainflow residue of {signal} in a state no count can reach: {message}"
+    )]
+    Residue {
+        instance: u64,
+        signal: String,
+        message: String,
+    },
 }

@@ -69,7 +69,7 @@ macro_rules! gpu_struct {
     ($(#[$doc:meta])* $name:ident { $($(#[$fdoc:meta])* $field:ident: $ty:ty,)* }) => {
         $(#[$doc])*
         #[repr(C)]
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, bytemuck::Pod, bytemuck::Zeroable)]
+        #[derive(Debug, Clone, Copy, PartialEq, Default, bytemuck::Pod, bytemuck::Zeroable)]
         pub struct $name {
             $($(#[$fdoc])* pub $field: $ty,)*
         }
@@ -378,6 +378,99 @@ gpu_struct! {
     }
 }
 
+gpu_struct! {
+    /// `shaders/levels.wgsl`: a signal's levels as the quantiser uses them.
+    Levels {
+        lo: f32,
+        inv_w: f32,
+        count: u32,
+        pad: u32,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/sn.wgsl`: an S–N curve; `miner` is one of the `MINER_*` constants.
+    SnCurve {
+        k: f32,
+        n_knee: f32,
+        limit: f32,
+        miner: u32,
+    }
+}
+
+/// `SnCurve::miner` of the original Miner rule (`MINER_ORIGINAL` in `shaders/sn.wgsl`).
+pub const MINER_ORIGINAL: u32 = 0;
+/// `SnCurve::miner` of the elementary Miner rule.
+pub const MINER_ELEMENTARY: u32 = 1;
+/// `SnCurve::miner` of Haibach's rule.
+pub const MINER_HAIBACH: u32 = 2;
+
+gpu_struct! {
+    /// `shaders/sn.wgsl`: tooth stresses per force and the tooth S–N curves.
+    ToothSn {
+        c_f: f32,
+        c_h: f32,
+        pad0: u32,
+        pad1: u32,
+        bending: SnCurve,
+        contact: SnCurve,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/teeth.wgsl`: what the tooth accounting of a chunk needs.
+    ToothControl {
+        sn: ToothSn,
+        levels: Levels,
+        hist_base: u32,
+        stride: u32,
+        damage: u32,
+        pad: u32,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/fatigue.wgsl`: what fatigue counts, for a whole chunk (a uniform buffer).
+    FatigueControl {
+        mesh: Levels,
+        sun_shaft: Levels,
+        drum_shaft: Levels,
+        teeth: ToothControl,
+        enabled: u32,
+        signals: u32,
+        stack_words: u32,
+        cells: u32,
+        shaft_damage: u32,
+        n_from: u32,
+        n_to: u32,
+        pad: u32,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/engagement.wgsl`: the pairs of one mesh in the zone and their peaks so far.
+    EngagementTrack<R> {
+        cycle: i32,
+        in_zone: u32,
+        peak: [R; 4],
+    }
+}
+
+/// Signals rainflow-counted per instance at most: `2·MAX_PLANETS + 2`.
+pub const MAX_SIGNALS: usize = 18;
+
+gpu_struct! {
+    /// `shaders/fatigue.wgsl`: one instance's fatigue state between dispatches.
+    FatigueAcc<R> {
+        shaft_damage: [R; 2],
+        tracks_sp: [EngagementTrack<R>; 8],
+        tracks_pr: [EngagementTrack<R>; 8],
+        residue_len: [u32; 18],
+        clamped: [u32; 18],
+        tooth_clamped: [u32; 4],
+    }
+}
+
 /// Every host struct shared with the shaders, in precision `R`.
 pub fn host_layouts<R: GpuReal>() -> Vec<HostLayout> {
     vec![
@@ -398,6 +491,13 @@ pub fn host_layouts<R: GpuReal>() -> Vec<HostLayout> {
         Accumulator::<R>::layout(),
         Control::layout(),
         ObservationRow::<R>::layout(),
+        Levels::layout(),
+        SnCurve::layout(),
+        ToothSn::layout(),
+        ToothControl::layout(),
+        FatigueControl::layout(),
+        EngagementTrack::<R>::layout(),
+        FatigueAcc::<R>::layout(),
     ]
 }
 

@@ -5,6 +5,7 @@
 //! - [`context`]: adapters ([`list_adapters`], [`AdapterChoice`]) and the device
 //!   ([`GpuContext`]), set up once per run;
 //! - [`runner`]: [`GpuStudyRunner`], chunks of study instances and single time series;
+//! - [`fatigue`]: the fatigue counts of a chunk, host side (control, buffers, end of window);
 //! - [`budget`]: the loop budget of a dispatch and the steps per dispatch it allows;
 //! - [`pack`]: instances packed into the buffer structs, statistics read back;
 //! - [`layout`]: the host twins of the WGSL buffer structs and their layout check;
@@ -13,6 +14,7 @@
 pub mod budget;
 pub mod context;
 pub mod error;
+pub mod fatigue;
 pub mod layout;
 pub mod pack;
 pub mod runner;
@@ -20,5 +22,5 @@ pub mod shaders;
 
 pub use context::{list_adapters, AdapterChoice, AdapterDescription, GpuContext};
 pub use error::GpuError;
-pub use runner::{GpuStudyRunner, SeriesOutput, Tuning};
+pub use runner::{GpuChunk, GpuStudyRunner, PooledSpectra, SeriesOutput, Tuning};
 pub use shaders::{shader_hash, Precision};

@@ -82,6 +82,7 @@ pub fn pack<R: GpuReal>(
         pairs_pr: p.pr.pairs as u64,
         pulses: pulses.len() as u64,
         hardness: hardness_passes(&corners),
+        fatigue_levels: 0,
     };
     Ok(Packed {
         params,

@@ -12,9 +12,12 @@
 use super::budget::LoopBounds;
 use super::context::{DeviceEvents, GpuContext};
 use super::error::GpuError;
+use super::fatigue::{disabled_control, ChunkFatigue};
 use super::layout::*;
 use super::pack::{empty_accumulator, pack, stat_record, Packed};
 use super::shaders::{source, Precision, ENTRY_POINT};
+use crate::fatigue::instance::{FatigueConfig, FatigueRecord, InstanceSpectra};
+use crate::fatigue::teeth::StageTeeth;
 use crate::model::initial::{initial_state, Start};
 use crate::model::observe::{Currents, Observation};
 use crate::model::params::Params;
@@ -60,6 +63,26 @@ pub struct SeriesOutput {
     pub fate: Fate,
     /// The statistics over the window, accumulated up to the end or the divergence.
     pub stats: StatRecord,
+    /// Fatigue over steps 1 … n_end when asked for and completed, with the instance's own
+    /// spectra.
+    pub fatigue: Option<FatigueRecord>,
+}
+
+/// What a chunk of study instances gave on the GPU.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GpuChunk {
+    /// One per input, in input order; fatigue records carry no spectra of their own.
+    pub results: Vec<InstanceResult>,
+    /// With fatigue, the spectra summed over the completed instances of each group of the
+    /// chunk the device ran together.
+    pub spectra: Vec<PooledSpectra>,
+}
+
+/// Spectra summed over `instances` instances.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PooledSpectra {
+    pub instances: u64,
+    pub spectra: InstanceSpectra,
 }
 
 /// Integrates instances on one device in one precision.
@@ -79,11 +102,13 @@ struct Member<R: GpuReal> {
     packed: Packed<R>,
 }
 
-/// The instances of one chunk being gathered, and the tooth-table and pulse entries they use.
+/// The instances of one chunk being gathered, the tooth-table and pulse entries they use, and
+/// their stage's teeth (one per group: the fatigue buffers are laid out by them).
 struct Group<R: GpuReal> {
     members: Vec<Member<R>>,
     teeth: usize,
     pulses: usize,
+    stage: Option<StageTeeth>,
 }
 
 impl<R: GpuReal> Default for Group<R> {
@@ -92,6 +117,7 @@ impl<R: GpuReal> Default for Group<R> {
             members: Vec::new(),
             teeth: 0,
             pulses: 0,
+            stage: None,
         }
     }
 }
@@ -102,8 +128,28 @@ struct DeviceChunk {
     accumulators: wgpu::Buffer,
     control: wgpu::Buffer,
     rows: wgpu::Buffer,
+    fatigue: wgpu::Buffer,
+    stacks: wgpu::Buffer,
+    flank_damage: wgpu::Buffer,
+    histogram: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     count: u32,
+}
+
+/// A chunk's fatigue state read back after its last dispatch.
+struct FatigueReadback<R: GpuReal> {
+    accs: Vec<FatigueAcc<R>>,
+    stacks: Vec<u32>,
+    flanks: Vec<R>,
+    /// The chunk histogram, summed over every read-back.
+    histogram: Vec<u64>,
+}
+
+/// What running a chunk to the end of its window left on the device.
+struct Executed<R: GpuReal> {
+    states: Vec<InstanceState<R>>,
+    accumulators: Vec<Accumulator<R>>,
+    fatigue: Option<FatigueReadback<R>>,
 }
 
 impl GpuStudyRunner {
@@ -181,22 +227,22 @@ impl GpuStudyRunner {
     /// Integrates `inputs` (any instances of a study, in order) as `how` says; results in the
     /// same order. An instance without the loaded steady state it needs gets
     /// [`InstanceFate::NoSteadyState`] without running.
-    pub fn run_chunk(&self, inputs: &[InstanceInputs], how: &Integration) -> Result<Vec<InstanceResult>, GpuError> {
+    pub fn run_chunk(&self, inputs: &[InstanceInputs], how: &Integration) -> Result<GpuChunk, GpuError> {
         match self.precision {
             Precision::F32 => self.run_chunk_in::<f32>(inputs, how),
             Precision::F64 => self.run_chunk_in::<f64>(inputs, how),
         }
     }
 
-    fn run_chunk_in<R: GpuReal>(
-        &self,
-        inputs: &[InstanceInputs],
-        how: &Integration,
-    ) -> Result<Vec<InstanceResult>, GpuError> {
+    fn run_chunk_in<R: GpuReal>(&self, inputs: &[InstanceInputs], how: &Integration) -> Result<GpuChunk, GpuError> {
         let limits = self.device.limits();
         let max_binding = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
         let fits = |entries: usize, item: usize| (entries * item) as u64 <= max_binding;
         let chunk = self.max_chunk();
+        let mut out = GpuChunk {
+            results: Vec::new(),
+            spectra: Vec::new(),
+        };
         let mut results: Vec<Option<InstanceResult>> = vec![None; inputs.len()];
         let mut group = Group::default();
         for (k, input) in inputs.iter().enumerate() {
@@ -215,17 +261,28 @@ impl GpuStudyRunner {
             }
             let teeth = tooth_count(&params);
             let pulses = params.load.pulses.len();
+            let stage = StageTeeth::new(&params.design.planetary);
+            let fatigue_fits = |members: usize| {
+                how.fatigue.is_none_or(|c| {
+                    let f = ChunkFatigue::new(c, stage, 0, 0, how.dt).expect("window 0");
+                    fits(members, 4 * f.stack_words_per_instance()) && fits(members, size_of::<R>() * f.flank_stride())
+                })
+            };
             if !group.members.is_empty()
                 && (group.members.len() == chunk
+                    || group.stage != Some(stage)
                     || !fits(group.teeth + teeth, size_of::<ToothError<R>>())
-                    || !fits(group.pulses + pulses, size_of::<Pulse<R>>()))
+                    || !fits(group.pulses + pulses, size_of::<Pulse<R>>())
+                    || !fatigue_fits(group.members.len() + 1))
             {
-                self.finish_group(inputs, how, &mut group, &mut results)?;
+                self.finish_group(inputs, how, &mut group, &mut results, &mut out.spectra)?;
             }
             let initial = initial_state(&params, how.start).expect("steady state checked above");
-            let packed = pack::<R>(&params, &initial, how.max_compression, group.teeth, group.pulses)?;
+            let mut packed = pack::<R>(&params, &initial, how.max_compression, group.teeth, group.pulses)?;
+            packed.bounds.fatigue_levels = how.fatigue.map_or(0, |c| c.mesh.count() as u64);
             group.teeth += teeth;
             group.pulses += pulses;
+            group.stage = Some(stage);
             group.members.push(Member {
                 index: k,
                 static_force,
@@ -233,45 +290,171 @@ impl GpuStudyRunner {
             });
         }
         if !group.members.is_empty() {
-            self.finish_group(inputs, how, &mut group, &mut results)?;
+            self.finish_group(inputs, how, &mut group, &mut results, &mut out.spectra)?;
         }
-        Ok(results
+        out.results = results
             .into_iter()
             .map(|r| r.expect("every instance has a result"))
-            .collect())
+            .collect();
+        Ok(out)
     }
 
-    /// Runs the instances of `group` to the end of the window, stores their results and
-    /// empties the group.
+    /// Runs the instances of `group` to the end of the window, stores their results (and,
+    /// with fatigue, the group's spectra) and empties the group. The device sums the spectra
+    /// over the whole group; as on the CPU, only completed instances may count, so a group
+    /// in which some instance diverged is run once more without them (their results are
+    /// bitwise the same alone, see the module documentation).
     fn finish_group<R: GpuReal>(
         &self,
         inputs: &[InstanceInputs],
         how: &Integration,
         group: &mut Group<R>,
         results: &mut [Option<InstanceResult>],
+        spectra: &mut Vec<PooledSpectra>,
     ) -> Result<(), GpuError> {
         let packed: Vec<&Packed<R>> = group.members.iter().map(|m| &m.packed).collect();
         let n_to = to_u32(how.window.n_to, "the window's end")?;
-        let chunk = self.upload(&packed, 0)?;
-        let steps = self.steps_per_dispatch(&packed);
-        let control = control(&chunk, &how.window, steps, n_to, 0, 0, 0)?;
-        self.advance(&chunk, &control, dispatches(0, n_to, steps))?;
-        let states: Vec<InstanceState<R>> = self.read(&chunk.states)?;
-        let accumulators: Vec<Accumulator<R>> = self.read(&chunk.accumulators)?;
-        for ((m, st), acc) in group.members.iter().zip(&states).zip(&accumulators) {
+        let stage = group.stage.expect("a group has members");
+        let fatigue = how
+            .fatigue
+            .map(|c| ChunkFatigue::new(c, stage, how.window.n_from, how.window.n_to, how.dt))
+            .transpose()?;
+        let mut run = self.execute(&packed, &packed, &how.window, fatigue.as_ref())?;
+        let mut completed = Vec::new();
+        for (k, (m, st)) in group.members.iter().zip(&run.states).enumerate() {
             let fate = fate(st, n_to, inputs[m.index].instance)?;
+            if fate == Fate::Completed {
+                completed.push(k);
+            }
             results[m.index] = Some(InstanceResult {
                 fate: match fate {
                     Fate::Completed => InstanceFate::Completed,
                     Fate::Diverged { step } => InstanceFate::Diverged { step },
                 },
-                stats: (fate == Fate::Completed).then(|| stat_record(acc, &m.packed.params.reference)),
+                stats: (fate == Fate::Completed).then(|| stat_record(&run.accumulators[k], &m.packed.params.reference)),
                 static_force: m.static_force,
                 dt: how.dt,
                 fatigue: None,
             });
         }
+        if let (Some(f), false) = (&fatigue, completed.is_empty()) {
+            let readback = if completed.len() < packed.len() {
+                let survivors: Vec<&Packed<R>> = completed.iter().map(|&k| packed[k]).collect();
+                let rerun = self.execute(&packed, &survivors, &how.window, Some(f))?;
+                for (&k, st) in completed.iter().zip(&rerun.states) {
+                    let instance = inputs[group.members[k].index].instance;
+                    if fate(st, n_to, instance)? != Fate::Completed {
+                        return Err(GpuError::Validation(format!(
+                            "instance {instance} completed in its chunk but not on the rerun without the diverged"
+                        )));
+                    }
+                }
+                rerun.fatigue
+            } else {
+                run.fatigue.take()
+            };
+            let readback = readback.expect("fatigue was asked for");
+            let mut pooled = f.pooled(&readback.histogram);
+            let (words, stride) = (f.stack_words_per_instance(), f.flank_stride());
+            for (pos, &k) in completed.iter().enumerate() {
+                let m = &group.members[k];
+                let record = f.finish(
+                    inputs[m.index].instance,
+                    &readback.accs[pos],
+                    &readback.stacks[pos * words..(pos + 1) * words],
+                    &readback.flanks[pos * stride..(pos + 1) * stride],
+                    &mut pooled,
+                )?;
+                results[m.index].as_mut().expect("stored above").fatigue = Some(record);
+            }
+            spectra.push(PooledSpectra {
+                instances: completed.len() as u64,
+                spectra: pooled,
+            });
+        }
         *group = Group::default();
+        Ok(())
+    }
+
+    /// Runs `members` (whose tooth tables and pulses are in those of `tables`) from state 0 to
+    /// the end of `window`, with fatigue counts when given, and reads back what they left.
+    fn execute<R: GpuReal>(
+        &self,
+        tables: &[&Packed<R>],
+        members: &[&Packed<R>],
+        window: &CpuWindow,
+        fatigue: Option<&ChunkFatigue>,
+    ) -> Result<Executed<R>, GpuError> {
+        let n_to = to_u32(window.n_to, "the window's end")?;
+        let chunk = self.upload(tables, members, 0, fatigue)?;
+        let steps = self.steps_per_dispatch(members);
+        let control = control(&chunk, window, steps, n_to, 0, 0, 0)?;
+        let mut histogram = fatigue.map(|f| vec![0u64; f.histogram_len()]);
+        self.advance_counting(
+            &chunk,
+            &control,
+            dispatches(0, n_to, steps),
+            fatigue,
+            histogram.as_mut(),
+        )?;
+        let fatigue = match (fatigue, histogram) {
+            (Some(f), Some(histogram)) => Some(FatigueReadback {
+                accs: self.read(&chunk.fatigue)?,
+                stacks: self.read(&chunk.stacks)?,
+                flanks: if f.flank_stride() > 0 {
+                    self.read(&chunk.flank_damage)?
+                } else {
+                    Vec::new()
+                },
+                histogram,
+            }),
+            _ => None,
+        };
+        Ok(Executed {
+            states: self.read(&chunk.states)?,
+            accumulators: self.read(&chunk.accumulators)?,
+            fatigue,
+        })
+    }
+
+    /// Runs `dispatches` dispatches as [`Self::advance`] does; with fatigue, in blocks short
+    /// enough that no u32 histogram cell can pass 2³² (see
+    /// [`ChunkFatigue::cell_growth_per_dispatch`]), the histogram added into `totals` and
+    /// cleared after each.
+    fn advance_counting(
+        &self,
+        chunk: &DeviceChunk,
+        control: &Control,
+        dispatches: u64,
+        fatigue: Option<&ChunkFatigue>,
+        totals: Option<&mut Vec<u64>>,
+    ) -> Result<(), GpuError> {
+        let (Some(f), Some(totals)) = (fatigue, totals) else {
+            return self.advance(chunk, control, dispatches);
+        };
+        let growth = f.cell_growth_per_dispatch(control.steps_per_dispatch) * u64::from(chunk.count);
+        let per_block = u64::from(u32::MAX) / growth;
+        if per_block == 0 {
+            return Err(GpuError::OutOfRange(format!(
+                "a chunk of {} instances at {} steps per dispatch (its u32 histogram cells could overflow in one \
+                 dispatch; use smaller chunks)",
+                chunk.count, control.steps_per_dispatch
+            )));
+        }
+        let mut left = dispatches;
+        while left > 0 {
+            let block = left.min(per_block);
+            self.advance(chunk, control, block)?;
+            let counts: Vec<u32> = self.read(&chunk.histogram)?;
+            for (t, c) in totals.iter_mut().zip(counts) {
+                *t += u64::from(c);
+            }
+            let mut encoder = self.device.create_command_encoder(&Default::default());
+            encoder.clear_buffer(&chunk.histogram, 0, None);
+            let index = self.queue.submit([encoder.finish()]);
+            self.wait(Some(index))?;
+            left -= block;
+        }
         Ok(())
     }
 
@@ -284,8 +467,10 @@ impl GpuStudyRunner {
     }
 
     /// Integrates one instance for `steps` steps from `initial`, recording row 0 and every
-    /// `record_every`-th state (0: none), with the statistics over `window`; a compression
-    /// beyond `max_compression` (m) or a non-finite state ends it as diverged (`run_case`).
+    /// `record_every`-th state (0: none), with the statistics over `window` and, when
+    /// `fatigue` is given, fatigue over steps 1 … `steps` (`run`); a compression beyond
+    /// `max_compression` (m) or a non-finite state ends it as diverged (`run_case`).
+    #[allow(clippy::too_many_arguments)]
     pub fn run_series(
         &self,
         params: &Params<f64>,
@@ -294,13 +479,30 @@ impl GpuStudyRunner {
         record_every: u64,
         window: CpuWindow,
         max_compression: f64,
+        fatigue: Option<&FatigueConfig>,
     ) -> Result<SeriesOutput, GpuError> {
+        let f = fatigue
+            .map(|c| {
+                ChunkFatigue::new(
+                    *c,
+                    StageTeeth::new(&params.design.planetary),
+                    1,
+                    steps as i64,
+                    params.dt,
+                )
+            })
+            .transpose()?;
         match self.precision {
-            Precision::F32 => self.run_series_in::<f32>(params, initial, steps, record_every, window, max_compression),
-            Precision::F64 => self.run_series_in::<f64>(params, initial, steps, record_every, window, max_compression),
+            Precision::F32 => {
+                self.run_series_in::<f32>(params, initial, steps, record_every, window, max_compression, f)
+            }
+            Precision::F64 => {
+                self.run_series_in::<f64>(params, initial, steps, record_every, window, max_compression, f)
+            }
         }
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn run_series_in<R: GpuReal>(
         &self,
         params: &Params<f64>,
@@ -309,8 +511,10 @@ impl GpuStudyRunner {
         record_every: u64,
         window: CpuWindow,
         max_compression: f64,
+        fatigue: Option<ChunkFatigue>,
     ) -> Result<SeriesOutput, GpuError> {
-        let packed = pack::<R>(params, initial, max_compression, 0, 0)?;
+        let mut packed = pack::<R>(params, initial, max_compression, 0, 0)?;
+        packed.bounds.fatigue_levels = fatigue.map_or(0, |f| f.levels() as u64);
         let last = to_u32(steps, "the step count")?;
         let every = to_u32(record_every, "the recording interval")?;
         let block_rows = if every == 0 {
@@ -318,8 +522,9 @@ impl GpuStudyRunner {
         } else {
             (steps / record_every + 1).min(ROWS_PER_BLOCK) as u32
         };
-        let chunk = self.upload(&[&packed], block_rows)?;
+        let chunk = self.upload(&[&packed], &[&packed], block_rows, fatigue.as_ref())?;
         let steps_per_dispatch = self.steps_per_dispatch(&[&packed]);
+        let mut histogram = fatigue.map(|f| vec![0u64; f.histogram_len()]);
         let mut rows = Vec::new();
         let (mut n, mut row_base) = (0u32, 0u32);
         let state = loop {
@@ -329,7 +534,8 @@ impl GpuStudyRunner {
                 last.min((row_base + block_rows - 1).saturating_mul(every))
             };
             let control = control(&chunk, &window, steps_per_dispatch, n_stop, every, row_base, block_rows)?;
-            self.advance(&chunk, &control, dispatches(n, n_stop, steps_per_dispatch))?;
+            let count = dispatches(n, n_stop, steps_per_dispatch);
+            self.advance_counting(&chunk, &control, count, fatigue.as_ref(), histogram.as_mut())?;
             let state: InstanceState<R> = self.read(&chunk.states)?[0];
             // The last state recorded: a divergence's own state is not.
             let recorded = if state.status == DIVERGED {
@@ -352,19 +558,43 @@ impl GpuStudyRunner {
         };
         let fate = fate(&state, last, 0)?;
         let accumulator: Accumulator<R> = self.read(&chunk.accumulators)?[0];
+        let fatigue = match (fatigue, histogram, fate) {
+            (Some(f), Some(histogram), Fate::Completed) => {
+                let acc: FatigueAcc<R> = self.read(&chunk.fatigue)?[0];
+                let stacks: Vec<u32> = self.read(&chunk.stacks)?;
+                let flanks: Vec<R> = if f.flank_stride() > 0 {
+                    self.read(&chunk.flank_damage)?
+                } else {
+                    Vec::new()
+                };
+                let mut own = f.pooled(&histogram);
+                let mut record = f.finish(0, &acc, &stacks, &flanks, &mut own)?;
+                record.spectra = Some(own);
+                Some(record)
+            }
+            _ => None,
+        };
         Ok(SeriesOutput {
             rows,
             fate,
             stats: stat_record(&accumulator, &packed.params.reference),
+            fatigue,
         })
     }
 
-    /// Uploads `packed` (with room for `row_count` rows) and binds it.
-    fn upload<R: GpuReal>(&self, packed: &[&Packed<R>], row_count: u32) -> Result<DeviceChunk, GpuError> {
+    /// Uploads `members` (their tooth tables and pulses among those of `tables`, in order;
+    /// with room for `row_count` rows and, when given, the fatigue buffers) and binds them.
+    fn upload<R: GpuReal>(
+        &self,
+        tables: &[&Packed<R>],
+        members: &[&Packed<R>],
+        row_count: u32,
+        fatigue: Option<&ChunkFatigue>,
+    ) -> Result<DeviceChunk, GpuError> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-        let params: Vec<InstanceParams<R>> = packed.iter().map(|p| p.params).collect();
-        let mut teeth: Vec<ToothError<R>> = packed.iter().flat_map(|p| p.teeth.iter().copied()).collect();
-        let mut pulses: Vec<Pulse<R>> = packed.iter().flat_map(|p| p.pulses.iter().copied()).collect();
+        let params: Vec<InstanceParams<R>> = members.iter().map(|p| p.params).collect();
+        let mut teeth: Vec<ToothError<R>> = tables.iter().flat_map(|p| p.teeth.iter().copied()).collect();
+        let mut pulses: Vec<Pulse<R>> = tables.iter().flat_map(|p| p.pulses.iter().copied()).collect();
         // A binding may not be empty.
         if teeth.is_empty() {
             teeth.push(ToothError::default());
@@ -372,23 +602,55 @@ impl GpuStudyRunner {
         if pulses.is_empty() {
             pulses.push(Pulse::default());
         }
-        let states: Vec<InstanceState<R>> = packed.iter().map(|p| p.state).collect();
-        let accumulators = vec![empty_accumulator::<R>(); packed.len()];
+        let states: Vec<InstanceState<R>> = members.iter().map(|p| p.state).collect();
+        let accumulators = vec![empty_accumulator::<R>(); members.len()];
         let rows = vec![ObservationRow::<R>::default(); row_count.max(1) as usize];
+        let n = members.len();
+        let fatigue_control = fatigue.map_or_else(disabled_control, ChunkFatigue::control);
+        let accs = vec![FatigueAcc::<R>::default(); if fatigue.is_some() { n } else { 1 }];
+        let non_empty = |len: usize| len.max(1);
+        let stacks = vec![0u32; non_empty(fatigue.map_or(0, |f| n * f.stack_words_per_instance()))];
+        let mut flanks = fatigue.map_or_else(Vec::new, |f| f.initial_flanks::<R>(n));
+        let mut cell_damage = fatigue.map_or_else(Vec::new, ChunkFatigue::cell_damage::<R>);
+        flanks.resize(non_empty(flanks.len()), R::zero());
+        cell_damage.resize(non_empty(cell_damage.len()), R::zero());
+        let histogram = vec![0u32; non_empty(fatigue.map_or(0, ChunkFatigue::histogram_len))];
         let storage = wgpu::BufferUsages::STORAGE;
         let read_back = storage | wgpu::BufferUsages::COPY_SRC;
+        let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
         let params = self.buffer("params", bytemuck::cast_slice(&params), storage);
         let teeth = self.buffer("teeth", bytemuck::cast_slice(&teeth), storage);
         let pulses = self.buffer("pulses", bytemuck::cast_slice(&pulses), storage);
         let states = self.buffer("states", bytemuck::cast_slice(&states), read_back);
         let accumulators = self.buffer("accumulators", bytemuck::cast_slice(&accumulators), read_back);
-        let control = self.buffer(
-            "control",
-            bytemuck::bytes_of(&Control::default()),
-            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        );
+        let control = self.buffer("control", bytemuck::bytes_of(&Control::default()), uniform);
         let rows = self.buffer("rows", bytemuck::cast_slice(&rows), read_back);
-        let buffers = [&params, &teeth, &pulses, &states, &accumulators, &control, &rows];
+        let fatigue_control = self.buffer("fatigue control", bytemuck::bytes_of(&fatigue_control), uniform);
+        let stacks = self.buffer("stacks", bytemuck::cast_slice(&stacks), read_back);
+        let accs = self.buffer("fatigue", bytemuck::cast_slice(&accs), read_back);
+        let flanks = self.buffer("flank damage", bytemuck::cast_slice(&flanks), read_back);
+        let histogram = self.buffer(
+            "histogram",
+            bytemuck::cast_slice(&histogram),
+            read_back | wgpu::BufferUsages::COPY_DST,
+        );
+        let cell_damage = self.buffer("cell damage", bytemuck::cast_slice(&cell_damage), storage);
+        // In binding order (`shaders/*.wgsl`).
+        let buffers = [
+            &params,
+            &teeth,
+            &pulses,
+            &states,
+            &accumulators,
+            &control,
+            &rows,
+            &fatigue_control,
+            &stacks,
+            &accs,
+            &flanks,
+            &histogram,
+            &cell_damage,
+        ];
         let entries: Vec<wgpu::BindGroupEntry> = buffers
             .iter()
             .enumerate()
@@ -411,8 +673,12 @@ impl GpuStudyRunner {
             accumulators,
             control,
             rows,
+            fatigue: accs,
+            stacks,
+            flank_damage: flanks,
+            histogram,
             bind_group,
-            count: to_u32(packed.len(), "the chunk size")?,
+            count: to_u32(members.len(), "the chunk size")?,
         })
     }
 

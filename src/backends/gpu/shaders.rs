@@ -3,7 +3,7 @@
 //! swapped) in f64; its hash for output metadata; naga validation.
 
 /// The shader files in the order they are concatenated: each uses only what comes before.
-pub const SHADER_FILES: [(&str, &str); 10] = [
+pub const SHADER_FILES: [(&str, &str); 16] = [
     ("real.wgsl", include_str!("../../../shaders/real.wgsl")),
     ("params.wgsl", include_str!("../../../shaders/params.wgsl")),
     ("state.wgsl", include_str!("../../../shaders/state.wgsl")),
@@ -13,6 +13,12 @@ pub const SHADER_FILES: [(&str, &str); 10] = [
     ("rhs.wgsl", include_str!("../../../shaders/rhs.wgsl")),
     ("observe.wgsl", include_str!("../../../shaders/observe.wgsl")),
     ("instance.wgsl", include_str!("../../../shaders/instance.wgsl")),
+    ("levels.wgsl", include_str!("../../../shaders/levels.wgsl")),
+    ("rainflow.wgsl", include_str!("../../../shaders/rainflow.wgsl")),
+    ("engagement.wgsl", include_str!("../../../shaders/engagement.wgsl")),
+    ("sn.wgsl", include_str!("../../../shaders/sn.wgsl")),
+    ("teeth.wgsl", include_str!("../../../shaders/teeth.wgsl")),
+    ("fatigue.wgsl", include_str!("../../../shaders/fatigue.wgsl")),
     ("step.wgsl", include_str!("../../../shaders/step.wgsl")),
 ];
 
