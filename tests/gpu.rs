@@ -7,12 +7,24 @@ mod common;
 
 use drumdrive::backends::cpu::Integrator;
 use drumdrive::backends::gpu::budget::LoopBounds;
+use drumdrive::backends::gpu::layout::SignalControl;
 use drumdrive::backends::gpu::layout::{host_layouts, mismatches, GpuReal};
-use drumdrive::backends::gpu::shaders::{assembled_prefix, source, validate, SHADER_FILES};
-use drumdrive::backends::gpu::{list_adapters, AdapterChoice, GpuContext, GpuError, GpuStudyRunner, Precision, Tuning};
+use drumdrive::backends::gpu::shaders::{
+    assembled_prefix, signal_source, source, validate, ENTRY_POINT, SHADER_FILES, SIGNAL_ENTRY_POINT,
+};
+use drumdrive::backends::gpu::signal::count_signals;
+use drumdrive::backends::gpu::{
+    list_adapters, AdapterChoice, GpuChunk, GpuContext, GpuError, GpuStudyRunner, Precision, Tuning,
+};
+use drumdrive::fatigue::instance::{FatigueConfig, ShaftsSn};
+use drumdrive::fatigue::levels::Levels;
+use drumdrive::fatigue::rainflow::RainflowCounter;
+use drumdrive::fatigue::sn::{MinerRule, ShaftSn, SnCurve, ToothSn, ISO6336_BENDING, ISO6336_CONTACT};
+use drumdrive::fatigue::teeth::ToothGroup;
 use drumdrive::model::design::{Design, MotorModel, PulseDesign, StiffnessModel, TorqueTable};
 use drumdrive::model::initial::{initial_state, Start};
 use drumdrive::model::teeth::ToothRecords;
+use drumdrive::output::spectra::SpectraTotals;
 use drumdrive::run::{run_case, Case, Fate};
 use drumdrive::stats::instance::{StatRecord, Window};
 use drumdrive::study::inputs::InstanceInputs;
@@ -40,11 +52,41 @@ fn every_shader_validates_and_every_struct_matches_its_host_twin() {
             }
         }
         let module = validate(&source(precision), precision).unwrap();
+        write_spirv(&module, precision, ENTRY_POINT);
         match precision {
             Precision::F32 => layouts_agree::<f32>(&module),
             Precision::F64 => layouts_agree::<f64>(&module),
         }
     }
+}
+
+/// Translates `module` to SPIR-V for `entry` as wgpu's Vulkan backend does: naga's writer
+/// has failed on modules its validator passed (a pointer to a struct member as a call
+/// argument).
+fn write_spirv(module: &naga::Module, precision: Precision, entry: &str) {
+    let caps = match precision {
+        Precision::F32 => naga::valid::Capabilities::empty(),
+        Precision::F64 => naga::valid::Capabilities::FLOAT64,
+    };
+    let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
+        .validate(module)
+        .unwrap();
+    let pipeline = naga::back::spv::PipelineOptions {
+        shader_stage: naga::ShaderStage::Compute,
+        entry_point: entry.into(),
+    };
+    let options = naga::back::spv::Options::default();
+    if let Err(e) = naga::back::spv::write_vec(module, &info, &options, Some(&pipeline)) {
+        panic!("{precision:?} {entry}: SPIR-V: {e}");
+    }
+}
+
+#[test]
+fn the_rainflow_test_kernel_validates() {
+    let module = validate(&signal_source(), Precision::F32).unwrap();
+    write_spirv(&module, Precision::F32, SIGNAL_ENTRY_POINT);
+    let errors = mismatches(&module, &SignalControl::layout());
+    assert!(errors.is_empty(), "{errors:?}");
 }
 
 #[test]
@@ -53,6 +95,17 @@ fn the_baseline_takes_203_steps_per_dispatch() {
     assert_eq!((bounds.per_evaluation(), bounds.per_record()), (36, 15));
     assert_eq!((bounds.per_step(), bounds.fixed()), (161, 56));
     assert_eq!(bounds.steps_per_dispatch(), 203);
+}
+
+#[test]
+fn with_fatigue_on_64_levels_the_baseline_takes_117_steps_per_dispatch() {
+    let bounds = LoopBounds {
+        fatigue_levels: 64,
+        ..baseline_bounds()
+    };
+    assert_eq!(bounds.per_record(), 15 + 110);
+    assert_eq!((bounds.per_step(), bounds.fixed()), (271, 806));
+    assert_eq!(bounds.steps_per_dispatch(), 117);
 }
 
 /// The loop bounds of the baseline: 4 planets, 2 pairs per mesh, one pulse (hardness loop 2).
@@ -313,14 +366,14 @@ fn baseline_run_matches_the_cpu_reference_in_f32_and_f64() {
     let inputs = instances();
     let how = integration(2000, 1000, Start::Loaded, 1e-3);
     let reference = cpu(&inputs, &how);
-    let f32 = gpu.f32.run_chunk(&inputs, &how).unwrap();
+    let f32 = gpu.f32.run_chunk(&inputs, &how).unwrap().results;
     let worst = compare(&f32, &reference, None);
     eprintln!("f32 vs CPU f64, worst relative differences: {worst:?}");
     let Some(runner) = &gpu.f64 else {
         eprintln!("skipping the f64 comparison: the adapter lacks SHADER_F64");
         return;
     };
-    let f64 = runner.run_chunk(&inputs, &how).unwrap();
+    let f64 = runner.run_chunk(&inputs, &how).unwrap().results;
     let separations = |r: &InstanceResult| r.stats.map_or(0, |s| s.separations_sp + s.separations_pr);
     assert!(separations(&reference[8]) > 0, "instance 8 separates");
     // 1e-9 where there are no form errors and no pick ripple (the last instance), else 1e-6.
@@ -346,7 +399,10 @@ fn series_matches_the_cpu_reference() {
         fatigue: None,
     };
     let cpu = run_case::<f64>(&case, &mut |_| {}).unwrap();
-    let out = gpu.f32.run_series(&p, &initial, 600, 100, how.window, 1e-3).unwrap();
+    let out = gpu
+        .f32
+        .run_series(&p, &initial, 600, 100, how.window, 1e-3, None)
+        .unwrap();
     assert_eq!(out.fate, Fate::Completed);
     assert_eq!(out.rows.len(), cpu.series.len());
     let t = cpu.series.column("t_s").unwrap();
@@ -400,13 +456,13 @@ fn results_are_bitwise_identical_for_any_chunk_and_steps_per_dispatch() {
         chunk: Some(24),
         steps_per_dispatch: Some(37),
     });
-    let first = a.run_chunk(&inputs, &how).unwrap();
+    let first = a.run_chunk(&inputs, &how).unwrap().results;
     assert_eq!(
         first,
-        b.run_chunk(&inputs, &how).unwrap(),
+        b.run_chunk(&inputs, &how).unwrap().results,
         "chunk 64 × 100 vs chunk 24 × 37"
     );
-    assert_eq!(first, a.run_chunk(&inputs, &how).unwrap(), "repeat run");
+    assert_eq!(first, a.run_chunk(&inputs, &how).unwrap().results, "repeat run");
     assert!(first.iter().all(|r| r.fate == InstanceFate::Completed));
 }
 
@@ -460,7 +516,7 @@ fn divergence_is_reported_at_the_cpu_step() {
     let loaded = &instances()[..2];
     let how = integration(500, 100, Start::Loaded, 1e-9);
     for runner in runners.iter().flatten() {
-        let got = runner.run_chunk(loaded, &how).unwrap();
+        let got = runner.run_chunk(loaded, &how).unwrap().results;
         assert!(got
             .iter()
             .all(|r| r.fate == InstanceFate::Diverged { step: 0 } && r.stats.is_none()));
@@ -497,7 +553,7 @@ fn divergence_is_reported_at_the_cpu_step() {
     let expected = run_instance::<f64>(input, &how).unwrap().fate;
     assert!(matches!(expected, InstanceFate::Diverged { .. }));
     for runner in runners.iter().flatten() {
-        let got = runner.run_chunk(std::slice::from_ref(input), &how).unwrap();
+        let got = runner.run_chunk(std::slice::from_ref(input), &how).unwrap().results;
         assert_eq!(got[0].fate, expected, "{:?}", runner.precision());
     }
     eprintln!("divergence from the synchronous start at {expected:?} (bound {bound:e} m)");
@@ -513,6 +569,243 @@ fn table_motors_are_refused() {
         torque: vec![5000.0, 0.0],
     });
     let how = integration(100, 50, Start::Synchronous, 1e-3);
-    let got = gpu.f32.run_chunk(&[inputs(0, d)], &how);
+    let got = gpu.f32.run_chunk(&[inputs(0, d)], &how).map(|c| c.results);
     assert_eq!(got, Err(GpuError::UnsupportedMotor("table")));
+}
+
+// ---------------------------------------------------------------------------------------
+// (f) Fatigue counts on the GPU.
+
+/// The fatigue counts of the CPU tests of `tests/fatigue_cli.rs`: 64 levels, tooth damage on
+/// the elementary Miner rule (every engagement damages), shaft damage.
+fn fatigue_config() -> FatigueConfig {
+    let shaft = |shear| ShaftSn {
+        shear,
+        curve: SnCurve {
+            k: 5.0,
+            n_knee: 2e6,
+            limit: 2e7,
+            miner: MinerRule::Elementary,
+        },
+        ultimate: 1e9,
+    };
+    FatigueConfig {
+        mesh: Levels::new(-1.0e4, 3.0e5, 64).unwrap(),
+        sun_shaft: Levels::new(-1.0e4, 6.0e4, 64).unwrap(),
+        drum_shaft: Levels::new(-1.0e4, 3.0e5, 64).unwrap(),
+        tooth: Some(ToothSn {
+            c_f: 2600.0,
+            c_h: 1.9e6,
+            bending: SnCurve {
+                miner: MinerRule::Elementary,
+                ..ISO6336_BENDING
+            },
+            contact: SnCurve {
+                miner: MinerRule::Elementary,
+                ..ISO6336_CONTACT
+            },
+        }),
+        shafts: Some(ShaftsSn {
+            sun: shaft(2.0e3),
+            drum: shaft(4.0e2),
+        }),
+    }
+}
+
+/// A random walk of `n` f32 samples about 0 with steps up to `step`, and a sample far outside
+/// `[-1, 1]` every 997th (xorshift, seeded).
+fn walk(seed: u64, n: usize, step: f32) -> Vec<f32> {
+    let mut x = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+    let mut v = 0.0f32;
+    (0..n)
+        .map(|k| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let u = (x >> 40) as f32 / (1u64 << 24) as f32;
+            v = (v + step * (2.0 * u - 1.0)).clamp(-1.0, 1.0);
+            if k % 997 == 0 {
+                5.0 * (2.0 * u - 1.0)
+            } else {
+                v
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn a_stored_f32_signal_counts_identically_on_the_gpu_and_its_cpu_twin() {
+    let Some(gpu) = gpu() else { return };
+    let levels = Levels::new(-1.0, 1.0, 32).unwrap();
+    let signals: Vec<Vec<f32>> = (0..40).map(|s| walk(s, 6000, 0.02 + 0.01 * s as f32)).collect();
+    // Dispatch boundaries anywhere: 777 samples each.
+    let counted = count_signals(&gpu.ctx, &levels, &signals, 777).unwrap();
+    for (s, (signal, got)) in signals.iter().zip(&counted).enumerate() {
+        let mut cpu = RainflowCounter::new(levels);
+        let mut cpu_levels = Vec::new();
+        for &x in signal {
+            cpu_levels.push(levels.quantise(x).level);
+            cpu.record(f64::from(x));
+        }
+        assert_eq!(got.sample_levels, cpu_levels, "signal {s}: levels");
+        let cpu = cpu.finish();
+        assert_eq!(got.cycles, cpu, "signal {s}: histogram and clamp count");
+        assert!(
+            cpu.clamped >= 6 && cpu.hist.total_halves() > 100,
+            "signal {s} exercises the counter"
+        );
+    }
+}
+
+/// Spectra summed over a chunk's groups.
+fn totals(config: FatigueConfig, window_s: f64, chunk: &GpuChunk) -> SpectraTotals {
+    let mut t = SpectraTotals::new(config, window_s, false);
+    chunk.spectra.iter().for_each(|p| t.add_pooled(p.instances, &p.spectra));
+    t
+}
+
+/// Compares the damages of every instance (relative `rel`) and every signal's total cycles
+/// (relative `cycles_rel`) of a GPU chunk with the CPU reference.
+fn compare_fatigue(gpu: &GpuChunk, cpu: &[InstanceResult], how: &Integration, rel: f64, cycles_rel: f64) {
+    let config = how.fatigue.unwrap();
+    let window_s = (how.window.n_to - how.window.n_from) as f64 * how.dt;
+    for (k, (g, c)) in gpu.results.iter().zip(cpu).enumerate() {
+        let (Some(g), Some(c)) = (&g.fatigue, &c.fatigue) else {
+            assert_eq!(
+                g.fatigue.is_some(),
+                c.fatigue.is_some(),
+                "instance {k}: fatigue present"
+            );
+            continue;
+        };
+        assert_eq!(g.window_s, c.window_s);
+        assert!(g.spectra.is_none(), "the chunk sums the spectra");
+        let names: Vec<&String> = g.clamped.iter().map(|(n, _)| n).collect();
+        assert_eq!(names, c.clamped.iter().map(|(n, _)| n).collect::<Vec<_>>());
+        let (gd, cd) = (g.tooth_damage.unwrap(), c.tooth_damage.unwrap());
+        for ((name, gw), (_, cw)) in gd.columns().iter().zip(cd.columns()) {
+            assert!(cw.damage > 0.0, "instance {k}: {name} damages");
+            let d = (gw.damage - cw.damage).abs() / cw.damage;
+            assert!(
+                d <= rel,
+                "instance {k}: damage_{name} GPU {} CPU {} ({d:e})",
+                gw.damage,
+                cw.damage
+            );
+        }
+        let (gs, cs) = (g.shaft_damage.unwrap(), c.shaft_damage.unwrap());
+        for (gv, cv, name) in [(gs.sun, cs.sun, "sun"), (gs.drum, cs.drum, "drum")] {
+            assert!(
+                cv > 0.0 && (gv - cv).abs() <= rel * cv,
+                "instance {k}: shaft {name} GPU {gv} CPU {cv}"
+            );
+        }
+    }
+    let mut cpu_totals = SpectraTotals::new(config, window_s, false);
+    cpu.iter()
+        .filter_map(|r| r.fatigue.as_ref())
+        .for_each(|f| cpu_totals.add(f));
+    let (g, c) = (totals(config, window_s, gpu).total_cycles(), cpu_totals.total_cycles());
+    assert_eq!(g.keys().collect::<Vec<_>>(), c.keys().collect::<Vec<_>>());
+    for (signal, cv) in &c {
+        let gv = g[signal];
+        assert!(
+            *cv > 0.0 && (gv - cv).abs() <= cycles_rel * cv,
+            "{signal}: GPU {gv} CPU {cv} cycles"
+        );
+    }
+}
+
+#[test]
+fn fatigue_on_the_gpu_matches_the_cpu_reference_in_f32_and_f64() {
+    let Some(gpu) = gpu() else { return };
+    let inputs = instances();
+    // Two mesh cycles (27 ms each) in the window: every gear's teeth engage.
+    let mut how = integration(12000, 1000, Start::Loaded, 1e-3);
+    how.fatigue = Some(fatigue_config());
+    let reference = cpu(&inputs, &how);
+    let f32 = gpu.f32.run_chunk(&inputs, &how).unwrap();
+    // Nine instances, the seventh with three planets: three groups.
+    assert_eq!(f32.spectra.iter().map(|p| p.instances).collect::<Vec<_>>(), [6, 1, 2]);
+    compare_fatigue(&f32, &reference, &how, 0.25, 0.02);
+    let Some(runner) = &gpu.f64 else { return };
+    let f64 = runner.run_chunk(&inputs, &how).unwrap();
+    compare_fatigue(&f64, &reference, &how, 1e-4, 1e-3);
+}
+
+#[test]
+fn fatigue_counts_are_bitwise_identical_for_any_chunk_and_steps_per_dispatch() {
+    let Some(gpu) = gpu() else { return };
+    let inputs = sixty_four_instances();
+    let mut how = integration(400, 200, Start::Loaded, 1e-3);
+    how.fatigue = Some(fatigue_config());
+    let window_s = 200.0 * DT;
+    let runs: Vec<GpuChunk> = [(64, 100), (24, 37), (64, 1)]
+        .into_iter()
+        .map(|(chunk, steps)| {
+            let tuned = gpu.f32.with_tuning(Tuning {
+                chunk: Some(chunk),
+                steps_per_dispatch: Some(steps),
+            });
+            tuned.run_chunk(&inputs, &how).unwrap()
+        })
+        .collect();
+    for (k, run) in runs.iter().enumerate().skip(1) {
+        assert_eq!(run.results, runs[0].results, "run {k}: instances");
+        assert_eq!(
+            totals(fatigue_config(), window_s, run),
+            totals(fatigue_config(), window_s, &runs[0]),
+            "run {k}: spectra"
+        );
+    }
+    assert!(runs[0].results.iter().all(|r| r.fatigue.is_some()));
+}
+
+#[test]
+fn a_series_with_fatigue_on_the_gpu_matches_run_case() {
+    let Some(gpu) = gpu() else { return };
+    let mut d = common::baseline_design();
+    d.load.pulse = vec![pulse(1000.0, 500.0, 0.0, 1.0)];
+    let p = instance_params(&inputs(0, d), &integration(3000, 1000, Start::Loaded, 1e-3));
+    let initial = initial_state(&p, Start::Loaded).unwrap();
+    let config = fatigue_config();
+    let window = Window::new(1000, 3000, DT);
+    let case = Case {
+        params: &p,
+        initial: initial.clone(),
+        steps: 3000,
+        record_every: None,
+        window,
+        max_compression: 1e-3,
+        fatigue: Some((&config, Window::new(1, 3000, DT))),
+    };
+    let cpu = run_case::<f64>(&case, &mut |_| {}).unwrap().fatigue.unwrap();
+    let got = gpu
+        .f32
+        .run_series(&p, &initial, 3000, 0, window, 1e-3, Some(&config))
+        .unwrap();
+    let gpu = got.fatigue.unwrap();
+    let (gs, cs) = (gpu.spectra.as_ref().unwrap(), cpu.spectra.as_ref().unwrap());
+    // The same engagements of the same teeth; peaks differ by f32 rounding only.
+    for g in ToothGroup::ALL {
+        let count = |s: &drumdrive::fatigue::teeth::ToothSpectra| -> Vec<(String, u64)> {
+            s.per_tooth(g)
+                .map(|(id, cells)| (id.signal(), cells.iter().map(|c| c.halves).sum()))
+                .collect()
+        };
+        assert_eq!(count(&gs.teeth), count(&cs.teeth), "{g:?}: engagements per tooth");
+    }
+    for ((s, g), (_, c)) in gs.signals.iter().zip(&cs.signals) {
+        let (gh, ch) = (g.hist.total_halves() as f64, c.hist.total_halves() as f64);
+        assert!((gh - ch).abs() <= 0.02 * ch, "{}: {gh} vs {ch} half cycles", s.name());
+    }
+    let (gd, cd) = (gpu.tooth_damage.unwrap(), cpu.tooth_damage.unwrap());
+    for ((name, g), (_, c)) in gd.columns().iter().zip(cd.columns()) {
+        assert!(
+            (g.damage - c.damage).abs() <= 0.25 * c.damage,
+            "damage_{name}: {} vs {}",
+            g.damage,
+            c.damage
+        );
+    }
 }

@@ -471,6 +471,21 @@ gpu_struct! {
     }
 }
 
+gpu_struct! {
+    /// `shaders/rainflow_signal.wgsl`: one dispatch of the rainflow test kernel.
+    SignalControl {
+        levels: Levels,
+        signals: u32,
+        length: u32,
+        first: u32,
+        count: u32,
+        stack_words: u32,
+        cells: u32,
+        pad0: u32,
+        pad1: u32,
+    }
+}
+
 /// Every host struct shared with the shaders, in precision `R`.
 pub fn host_layouts<R: GpuReal>() -> Vec<HostLayout> {
     vec![

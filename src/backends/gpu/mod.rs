@@ -9,7 +9,8 @@
 //! - [`budget`]: the loop budget of a dispatch and the steps per dispatch it allows;
 //! - [`pack`]: instances packed into the buffer structs, statistics read back;
 //! - [`layout`]: the host twins of the WGSL buffer structs and their layout check;
-//! - [`shaders`]: the assembled WGSL source, its hash, naga validation.
+//! - [`shaders`]: the assembled WGSL source, its hash, naga validation;
+//! - [`signal`]: the rainflow test kernel, counting stored f32 signals.
 
 pub mod budget;
 pub mod context;
@@ -19,6 +20,7 @@ pub mod layout;
 pub mod pack;
 pub mod runner;
 pub mod shaders;
+pub mod signal;
 
 pub use context::{list_adapters, AdapterChoice, AdapterDescription, GpuContext};
 pub use error::GpuError;

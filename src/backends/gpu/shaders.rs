@@ -25,6 +25,29 @@ pub const SHADER_FILES: [(&str, &str); 16] = [
 /// The compute entry point (`shaders/step.wgsl`).
 pub const ENTRY_POINT: &str = "advance";
 
+/// The rainflow test kernel's module: the precision, the quantiser, the rainflow counter and
+/// the kernel (`shaders/rainflow_signal.wgsl`), in f32.
+pub const SIGNAL_FILES: [(&str, &str); 4] = [
+    ("real.wgsl", include_str!("../../../shaders/real.wgsl")),
+    ("levels.wgsl", include_str!("../../../shaders/levels.wgsl")),
+    ("rainflow.wgsl", include_str!("../../../shaders/rainflow.wgsl")),
+    (
+        "rainflow_signal.wgsl",
+        include_str!("../../../shaders/rainflow_signal.wgsl"),
+    ),
+];
+
+/// The rainflow test kernel's entry point.
+pub const SIGNAL_ENTRY_POINT: &str = "count_signal";
+
+/// The rainflow test kernel's module, in f32.
+pub fn signal_source() -> String {
+    SIGNAL_FILES
+        .iter()
+        .map(|(name, text)| format!("// ---- shaders/{name} ----\n{text}\n"))
+        .collect()
+}
+
 /// The precision the shaders run in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Precision {
