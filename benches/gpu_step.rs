@@ -155,6 +155,7 @@ fn main() {
                 runner
                     .run_chunk(&inputs, &how)
                     .unwrap()
+                    .results
                     .iter()
                     .map(|r| r.fate)
                     .collect()
