@@ -809,3 +809,41 @@ fn a_series_with_fatigue_on_the_gpu_matches_run_case() {
         );
     }
 }
+
+#[test]
+fn a_diverged_instance_adds_nothing_to_the_gpu_spectra() {
+    let Some(gpu) = gpu() else { return };
+    // Without a pulse the loaded compressions stay within 45 µm (23 µm static, more where
+    // one pair carries); a pulse to three times the load from step 300 crosses that bound
+    // within the window, after cycles were counted.
+    let design = |pulse_amplitude: Option<f64>| {
+        let mut d = common::baseline_design();
+        d.load.pulse = pulse_amplitude
+            .map(|a| pulse(300.0, 5000.0, 0.0, a))
+            .into_iter()
+            .collect();
+        d
+    };
+    let all: Vec<InstanceInputs> = [None, Some(2.0), None, None]
+        .into_iter()
+        .enumerate()
+        .map(|(i, a)| inputs(i as u64, design(a)))
+        .collect();
+    let mut how = integration(6000, 200, Start::Loaded, 45e-6);
+    how.fatigue = Some(fatigue_config());
+    let got = gpu.f32.run_chunk(&all, &how).unwrap();
+    assert!(matches!(got.results[1].fate, InstanceFate::Diverged { step } if step > 300));
+    let fates: Vec<bool> = got.results.iter().map(|r| r.fate == InstanceFate::Completed).collect();
+    assert_eq!(fates, [true, false, true, true]);
+    assert!(got.results[1].fatigue.is_none());
+    let survivors: Vec<InstanceInputs> = [0, 2, 3].map(|k| all[k].clone()).to_vec();
+    let alone = gpu.f32.run_chunk(&survivors, &how).unwrap();
+    assert_eq!(
+        got.spectra, alone.spectra,
+        "the spectra of the completed instances only"
+    );
+    assert_eq!(got.spectra[0].instances, 3);
+    for (k, r) in [0, 2, 3].into_iter().zip(&alone.results) {
+        assert_eq!(&got.results[k], r, "instance {k}");
+    }
+}
