@@ -847,3 +847,26 @@ fn a_diverged_instance_adds_nothing_to_the_gpu_spectra() {
         assert_eq!(&got.results[k], r, "instance {k}");
     }
 }
+
+#[test]
+fn spectra_without_damage_count_the_same_cycles() {
+    let Some(gpu) = gpu() else { return };
+    let inputs = &sixty_four_instances()[..8];
+    let mut how = integration(400, 200, Start::Loaded, 1e-3);
+    let counts = FatigueConfig {
+        tooth: None,
+        shafts: None,
+        ..fatigue_config()
+    };
+    how.fatigue = Some(counts);
+    let counts_only = gpu.f32.run_chunk(inputs, &how).unwrap();
+    how.fatigue = Some(fatigue_config());
+    let damage = gpu.f32.run_chunk(inputs, &how).unwrap();
+    assert_eq!(counts_only.spectra, damage.spectra);
+    for (a, b) in counts_only.results.iter().zip(&damage.results) {
+        let (a, b) = (a.fatigue.as_ref().unwrap(), b.fatigue.as_ref().unwrap());
+        assert_eq!(a.clamped, b.clamped);
+        assert!(a.tooth_damage.is_none() && a.shaft_damage.is_none());
+        assert!(b.tooth_damage.is_some() && b.shaft_damage.is_some());
+    }
+}

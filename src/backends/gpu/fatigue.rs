@@ -158,6 +158,9 @@ impl ChunkFatigue {
     /// Initial Miner sums of `count` instances: zeros, and no sun-flank peak waiting (−1).
     pub fn initial_flanks<R: GpuReal>(&self, count: usize) -> Vec<R> {
         let stride = self.flank_stride();
+        if stride == 0 {
+            return Vec::new();
+        }
         let pending = stride - (self.teeth.planets * self.teeth.zp) as usize;
         let one: Vec<R> = (0..stride)
             .map(|k| if k >= pending { -R::one() } else { R::zero() })

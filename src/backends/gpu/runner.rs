@@ -7,7 +7,10 @@
 //! diverged at the step it reports, or the run fails with [`GpuError::StepGuard`]. On a given
 //! adapter and driver the results are bitwise identical for any chunk size, steps per
 //! dispatch and repeat run: no statistic reduces across instances, and every step starts from
-//! the evaluation of its stored state wherever a dispatch ended.
+//! the evaluation of its stored state wherever a dispatch ended. Fatigue (see
+//! [`super::fatigue`]) sums cycle counts over a chunk, but as integers, whose sum does not
+//! depend on the order of the atomic additions; the spectra of a study are therefore the
+//! same for any chunking too, once the chunks' sums are added.
 
 use super::budget::LoopBounds;
 use super::context::{DeviceEvents, GpuContext};
