@@ -167,6 +167,31 @@ fn gpu_study_rows_are_identical_for_chunks_and_shards_and_carry_the_device() {
         summary(&split).iter().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>(),
         summary(&one).iter().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>()
     );
+    // The scenario counts fatigue: spectra and damages do not depend on chunks or shards.
+    let spectra = |p: &std::path::Path| {
+        let t = read_table(&p.join("spectra.parquet")).unwrap();
+        let (signal, range, mean) = (
+            t.utf8_column("signal").unwrap(),
+            t.i64_column("range_level").unwrap(),
+            t.i64_column("mean_level2").unwrap(),
+        );
+        let cycles = t.f64_column("cycles").unwrap();
+        let rows: Vec<(String, i64, i64, f64)> = (0..signal.len())
+            .map(|i| (signal[i].clone(), range[i], mean[i], cycles[i]))
+            .collect();
+        rows
+    };
+    let reference_spectra = spectra(&one);
+    assert!(reference_spectra.iter().any(|r| r.0 == "tooth_planet_ringflank"));
+    assert_eq!(spectra(&small), reference_spectra);
+    assert_eq!(spectra(&split), reference_spectra);
+    let damage = |p: &std::path::Path| {
+        let t = read_table(&p.join("instances/part-0-of-1.parquet")).unwrap();
+        let d = t.opt_f64_column("damage_contact_sun").unwrap();
+        d.into_iter().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>()
+    };
+    assert!(damage(&one).iter().all(|d| d.is_some_and(|b| f64::from_bits(b) > 0.0)));
+    assert_eq!(damage(&small), damage(&one));
     let meta = read_table(&one.join("instances/part-0-of-1.parquet"))
         .unwrap()
         .metadata()
