@@ -31,7 +31,7 @@ fn engagement_ended(track: EngagementTrack, mesh: MeshState, jp: u32) -> bool {
 /// `EngagementTracker::update` after the ended engagements.
 fn engagement_carry(track: EngagementTrack, mesh: MeshState) -> EngagementTrack {
     var before = track.peak;
-    var force = mesh.pair_force;
+    let force = mesh.pair_force;
     var out = EngagementTrack(mesh.cycle, mesh.in_zone, array<real, 4>(real(0), real(0), real(0), real(0)));
     let shift = mesh.cycle - track.cycle;
     for (var j = 0u; j < 4u; j++) {

@@ -9,13 +9,13 @@
 // (`FatigueAcc`) and the flank Miner sums (`flank_damage`); cycle and engagement counts are
 // summed over the chunk in `histogram`.
 
-/// What fatigue counts, for the whole chunk (the uniform buffer); `enabled = 0`: nothing.
+/// What fatigue counts, for the whole chunk (the uniform buffer; read by pipelines with
+/// `FATIGUE` only).
 struct FatigueControl {
     mesh: Levels,
     sun_shaft: Levels,
     drum_shaft: Levels,
     teeth: ToothControl,
-    enabled: u32,
     // 2N + 2.
     signals: u32,
     // Words of one residue stack: 2L levels, four per word.
@@ -26,7 +26,8 @@ struct FatigueControl {
     // The fatigue window, state indices.
     n_from: u32,
     n_to: u32,
-    pad: u32,
+    pad0: u32,
+    pad1: u32,
 }
 
 /// One instance's fatigue state between dispatches; `InstanceFatigue` less what lives in the

@@ -42,8 +42,9 @@ struct MeshState {
     in_zone: u32,
     contact: u32,
     // Force of pair j, N (zero outside the zone; the mean-stiffness variant shares F in
-    // proportion to the pairs' stiffnesses).
-    pair_force: array<real, 4>,
+    // proportion to the pairs' stiffnesses). A vector written by `with_pair`, never indexed
+    // here: an indexed array would make the driver keep every evaluation's meshes in memory.
+    pair_force: vec4<real>,
 }
 
 /// Where a mesh is: Φ's integer part, the small part `frac(Φ) + local + γ`, and the first
@@ -72,7 +73,7 @@ fn evaluate_mesh(law: MeshLaw, pos: MeshPosition, delta: real, delta_rate: real)
     let fl = floor(pos.small);
     let frac = pos.small - fl;
     let cycle = pos.phi_int + i32(fl);
-    var out = MeshState(real(0), delta, cycle, 0u, 0u, array<real, 4>(real(0), real(0), real(0), real(0)));
+    var out = MeshState(real(0), delta, cycle, 0u, 0u, vec4<real>(real(0)));
     // Mean-stiffness variant: stiffness-weighted error of the pairs in the zone.
     var k_sum = real(0);
     var ke_sum = real(0);
@@ -95,20 +96,24 @@ fn evaluate_mesh(law: MeshLaw, pos: MeshPosition, delta: real, delta_rate: real)
         if (law.mean_variant != 0u) {
             k_sum += kp;
             ke_sum += kp * e;
-            out.pair_force[j] = kp;
+            out.pair_force = with_pair(out.pair_force, j, kp);
         } else {
-            out.pair_force[j] = contact_force(kp, kp * law.c_over_k, dj, delta_rate, law);
-            out.force += out.pair_force[j];
+            let f = contact_force(kp, kp * law.c_over_k, dj, delta_rate, law);
+            out.pair_force = with_pair(out.pair_force, j, f);
+            out.force += f;
         }
     }
     if (law.mean_variant != 0u) {
         let e_bar = ke_sum / k_sum;
         out.force = contact_force(law.k_mean, law.c_mesh, delta - e_bar, delta_rate, law);
-        let share = out.force / k_sum;
-        let f = out.pair_force;
-        out.pair_force = array<real, 4>(f[0] * share, f[1] * share, f[2] * share, f[3] * share);
+        out.pair_force *= out.force / k_sum;
     }
     return out;
+}
+
+/// `v` with component `j` (0…3) set to `value`, by selection rather than indexing.
+fn with_pair(v: vec4<real>, j: u32, value: real) -> vec4<real> {
+    return select(v, vec4<real>(value), vec4<u32>(0u, 1u, 2u, 3u) == vec4<u32>(j));
 }
 
 /// Force of one contact of stiffness `k` and damping `c` at deformation `d` (MODEL.md §2):

@@ -29,6 +29,12 @@ struct Control {
     pad: u32,
 }
 
+/// Whether this pipeline counts fatigue (`fatigue.wgsl`). A pipeline constant rather than a
+/// uniform: lavapipe runs a branch no lane takes with every lane masked off, each of its
+/// loops for one pass, so a uniform switch would spend the fatigue code's loop passes (and
+/// time) in every run without it.
+override FATIGUE: bool = false;
+
 @group(0) @binding(0) var<storage, read> instances: array<InstanceParams>;
 @group(0) @binding(3) var<storage, read_write> states: array<InstanceState>;
 @group(0) @binding(4) var<storage, read_write> accumulators: array<Accumulator>;
@@ -155,9 +161,8 @@ fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
     }
     let p = instances[i];
     var acc = accumulators[i];
-    let with_fatigue = fatigue_control.enabled != 0u;
     var fa: FatigueAcc;
-    if (with_fatigue) {
+    if (FATIGUE) {
         fa = fatigue[i];
     }
     let n0 = st.n;
@@ -178,7 +183,7 @@ fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
             }
             let o = observe(p, k1);
             acc = record(acc, control.window, n, o, k1, p);
-            if (with_fatigue) {
+            if (FATIGUE) {
                 record_fatigue(&fa, i, n, p, o, k1);
             }
             write_row(n, o, k1);
@@ -211,7 +216,7 @@ fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
     }
     states[i] = st;
     accumulators[i] = acc;
-    if (with_fatigue) {
+    if (FATIGUE) {
         fatigue[i] = fa;
     }
 }

@@ -10,7 +10,7 @@ use drumdrive::backends::gpu::budget::LoopBounds;
 use drumdrive::backends::gpu::layout::SignalControl;
 use drumdrive::backends::gpu::layout::{host_layouts, mismatches, GpuReal};
 use drumdrive::backends::gpu::shaders::{
-    assembled_prefix, signal_source, source, validate, ENTRY_POINT, SHADER_FILES, SIGNAL_ENTRY_POINT,
+    assembled_prefix, signal_source, source, validate, ENTRY_POINT, FATIGUE_CONSTANT, SHADER_FILES, SIGNAL_ENTRY_POINT,
 };
 use drumdrive::backends::gpu::signal::count_signals;
 use drumdrive::backends::gpu::{
@@ -52,7 +52,9 @@ fn every_shader_validates_and_every_struct_matches_its_host_twin() {
             }
         }
         let module = validate(&source(precision), precision).unwrap();
-        write_spirv(&module, precision, ENTRY_POINT);
+        for fatigue in [0.0, 1.0] {
+            write_spirv(&module, precision, ENTRY_POINT, &[(FATIGUE_CONSTANT, fatigue)]);
+        }
         match precision {
             Precision::F32 => layouts_agree::<f32>(&module),
             Precision::F64 => layouts_agree::<f64>(&module),
@@ -60,10 +62,10 @@ fn every_shader_validates_and_every_struct_matches_its_host_twin() {
     }
 }
 
-/// Translates `module` to SPIR-V for `entry` as wgpu's Vulkan backend does: naga's writer
-/// has failed on modules its validator passed (a pointer to a struct member as a call
-/// argument).
-fn write_spirv(module: &naga::Module, precision: Precision, entry: &str) {
+/// Translates `module` to SPIR-V for `entry` with the pipeline `constants`, as wgpu's Vulkan
+/// backend does: naga's writer has failed on modules its validator passed (a pointer to a
+/// struct member as a call argument).
+fn write_spirv(module: &naga::Module, precision: Precision, entry: &str, constants: &[(&str, f64)]) {
     let caps = match precision {
         Precision::F32 => naga::valid::Capabilities::empty(),
         Precision::F64 => naga::valid::Capabilities::FLOAT64,
@@ -71,8 +73,13 @@ fn write_spirv(module: &naga::Module, precision: Precision, entry: &str) {
     let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
         .validate(module)
         .unwrap();
+    let constants = constants.iter().map(|(k, v)| (k.to_string(), *v)).collect();
+    let stage = naga::ShaderStage::Compute;
+    let (module, info) =
+        naga::back::pipeline_constants::process_overrides(module, &info, Some((stage, entry)), &constants).unwrap();
+    let (module, info) = (module.as_ref(), info.as_ref());
     let pipeline = naga::back::spv::PipelineOptions {
-        shader_stage: naga::ShaderStage::Compute,
+        shader_stage: stage,
         entry_point: entry.into(),
     };
     let options = naga::back::spv::Options::default();
@@ -84,7 +91,7 @@ fn write_spirv(module: &naga::Module, precision: Precision, entry: &str) {
 #[test]
 fn the_rainflow_test_kernel_validates() {
     let module = validate(&signal_source(), Precision::F32).unwrap();
-    write_spirv(&module, Precision::F32, SIGNAL_ENTRY_POINT);
+    write_spirv(&module, Precision::F32, SIGNAL_ENTRY_POINT, &[]);
     let errors = mismatches(&module, &SignalControl::layout());
     assert!(errors.is_empty(), "{errors:?}");
 }
@@ -484,27 +491,38 @@ fn a_dispatch_past_the_loop_budget_fails_the_step_guard() {
             i
         })
         .collect();
-    let how = integration(3000, 1000, Start::Loaded, 1e-3);
     let runner = gpu.f32.with_tuning(Tuning {
         chunk: None,
         steps_per_dispatch: Some(1_000_000),
     });
-    match runner.run_chunk(&inputs, &how) {
-        Err(GpuError::StepGuard {
-            instance,
-            dispatch,
-            completed,
-            expected,
-        }) => {
-            assert_eq!((instance, dispatch, expected), (40, 0, 3000));
-            // Lavapipe stops after 65 535 loop passes; the documented worst case per step is
-            // an upper bound, so at least this many steps fit (one fewer if the probe caught
-            // the cut in the last).
-            let b = baseline_bounds();
-            assert!(completed < expected && completed as u64 >= (65_535 - b.fixed()) / b.per_step() - 1);
-            eprintln!("step guard: instance {instance}, dispatch {dispatch}: {completed} of {expected} steps");
+    for fatigue in [None, Some(fatigue_config())] {
+        let how = Integration {
+            fatigue,
+            ..integration(3000, 1000, Start::Loaded, 1e-3)
+        };
+        match runner.run_chunk(&inputs, &how) {
+            Err(GpuError::StepGuard {
+                instance,
+                dispatch,
+                completed,
+                expected,
+            }) => {
+                assert_eq!((instance, dispatch, expected), (40, 0, 3000));
+                // Lavapipe stops after 65 535 loop passes; the documented worst case per step
+                // is an upper bound, so at least this many steps fit (one fewer if the probe
+                // caught the cut in the last).
+                let b = LoopBounds {
+                    fatigue_levels: fatigue.map_or(0, |c| c.mesh.count() as u64),
+                    ..baseline_bounds()
+                };
+                assert!(completed < expected && completed as u64 >= (65_535 - b.fixed()) / b.per_step() - 1);
+                eprintln!(
+                    "step guard (fatigue {}): {completed} of {expected} steps",
+                    fatigue.is_some()
+                );
+            }
+            other => panic!("expected the step guard to fail, got {other:?}"),
         }
-        other => panic!("expected the step guard to fail, got {other:?}"),
     }
 }
 

@@ -6,6 +6,13 @@
 //! worst-case passes of `shaders/step.wgsl` below, and the shader's step guard and budget
 //! probe catch any dispatch that still ran out.
 //!
+//! Lavapipe runs a branch that no lane takes with every lane masked off: each loop inside it
+//! still makes one pass, which counts. This is why the fatigue counts are switched by a
+//! pipeline constant (`FATIGUE` in `shaders/step.wgsl`), which removes their code from the
+//! pipeline without them, and not by a uniform; measured with the step guard of
+//! `tests/gpu.rs` (407 steps fit in 65 535 passes without fatigue, 390 with the switch a
+//! uniform).
+//!
 //! # Worst-case loop passes
 //!
 //! A loop of k iterations is counted as k + 1 passes (the pass that leaves it). With N planets,

@@ -34,7 +34,7 @@ pub struct ChunkFatigue {
     window_s: f64,
 }
 
-/// The control uniform of a chunk without fatigue.
+/// The control uniform of a chunk without fatigue (its pipeline does not read it).
 pub fn disabled_control() -> FatigueControl {
     FatigueControl::default()
 }
@@ -144,14 +144,14 @@ impl ChunkFatigue {
                 damage: c.tooth.is_some() as u32,
                 pad: 0,
             },
-            enabled: 1,
             signals: self.signals() as u32,
             stack_words: self.stack_words() as u32,
             cells: self.cells() as u32,
             shaft_damage: c.shafts.is_some() as u32,
             n_from: self.n_from,
             n_to: self.n_to,
-            pad: 0,
+            pad0: 0,
+            pad1: 0,
         }
     }
 

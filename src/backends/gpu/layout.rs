@@ -436,14 +436,14 @@ gpu_struct! {
         sun_shaft: Levels,
         drum_shaft: Levels,
         teeth: ToothControl,
-        enabled: u32,
         signals: u32,
         stack_words: u32,
         cells: u32,
         shaft_damage: u32,
         n_from: u32,
         n_to: u32,
-        pad: u32,
+        pad0: u32,
+        pad1: u32,
     }
 }
 

@@ -18,7 +18,7 @@ use super::error::GpuError;
 use super::fatigue::{disabled_control, ChunkFatigue};
 use super::layout::*;
 use super::pack::{empty_accumulator, pack, stat_record, Packed};
-use super::shaders::{source, Precision, ENTRY_POINT};
+use super::shaders::{source, Precision, ENTRY_POINT, FATIGUE_CONSTANT};
 use crate::fatigue::instance::{FatigueConfig, FatigueRecord, InstanceSpectra};
 use crate::fatigue::teeth::StageTeeth;
 use crate::model::initial::{initial_state, Start};
@@ -94,7 +94,9 @@ pub struct GpuStudyRunner {
     queue: wgpu::Queue,
     events: Arc<DeviceEvents>,
     precision: Precision,
+    /// The `advance` pipeline without fatigue counts (`FATIGUE` false) and with them.
     pipeline: wgpu::ComputePipeline,
+    fatigue_pipeline: wgpu::ComputePipeline,
     tuning: Tuning,
 }
 
@@ -137,6 +139,8 @@ struct DeviceChunk {
     histogram: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     count: u32,
+    /// Whether the chunk runs the fatigue pipeline.
+    counts_fatigue: bool,
 }
 
 /// A chunk's fatigue state read back after its last dispatch.
@@ -156,7 +160,8 @@ struct Executed<R: GpuReal> {
 }
 
 impl GpuStudyRunner {
-    /// Compiles the shaders in `precision` for the context's device.
+    /// Compiles the shaders in `precision` for the context's device: the `advance` pipeline
+    /// without and with the fatigue counts.
     pub fn new(ctx: &GpuContext, precision: Precision, tuning: Tuning) -> Result<GpuStudyRunner, GpuError> {
         if precision == Precision::F64 && !ctx.supports_f64() {
             return Err(GpuError::NoF64(ctx.info.name.clone()));
@@ -167,14 +172,24 @@ impl GpuStudyRunner {
             label: Some("drumdrive"),
             source: wgpu::ShaderSource::Wgsl(source(precision).into()),
         });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("drumdrive advance"),
-            layout: None,
-            module: &module,
-            entry_point: Some(ENTRY_POINT),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let pipeline = |fatigue: bool| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(if fatigue {
+                    "drumdrive advance (fatigue)"
+                } else {
+                    "drumdrive advance"
+                }),
+                layout: None,
+                module: &module,
+                entry_point: Some(ENTRY_POINT),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &[(FATIGUE_CONSTANT, if fatigue { 1.0 } else { 0.0 })],
+                    ..Default::default()
+                },
+                cache: None,
+            })
+        };
+        let (fatigue_pipeline, pipeline) = (pipeline(true), pipeline(false));
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Validation(e.to_string()));
         }
@@ -185,6 +200,7 @@ impl GpuStudyRunner {
             events: Arc::clone(&ctx.events),
             precision,
             pipeline,
+            fatigue_pipeline,
             tuning,
         })
     }
@@ -197,7 +213,17 @@ impl GpuStudyRunner {
             events: Arc::clone(&self.events),
             precision: self.precision,
             pipeline: self.pipeline.clone(),
+            fatigue_pipeline: self.fatigue_pipeline.clone(),
             tuning,
+        }
+    }
+
+    /// The pipeline that counts fatigue or the one that does not.
+    fn pipeline(&self, fatigue: bool) -> &wgpu::ComputePipeline {
+        if fatigue {
+            &self.fatigue_pipeline
+        } else {
+            &self.pipeline
         }
     }
 
@@ -664,7 +690,7 @@ impl GpuStudyRunner {
             .collect();
         let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("drumdrive chunk"),
-            layout: &self.pipeline.get_bind_group_layout(0),
+            layout: &self.pipeline(fatigue.is_some()).get_bind_group_layout(0),
             entries: &entries,
         });
         if let Some(e) = pollster::block_on(scope.pop()) {
@@ -682,6 +708,7 @@ impl GpuStudyRunner {
             histogram,
             bind_group,
             count: to_u32(members.len(), "the chunk size")?,
+            counts_fatigue: fatigue.is_some(),
         })
     }
 
@@ -708,7 +735,7 @@ impl GpuStudyRunner {
             let mut encoder = self.device.create_command_encoder(&Default::default());
             for _ in 0..batch {
                 let mut pass = encoder.begin_compute_pass(&Default::default());
-                pass.set_pipeline(&self.pipeline);
+                pass.set_pipeline(self.pipeline(chunk.counts_fatigue));
                 pass.set_bind_group(0, &chunk.bind_group, &[]);
                 pass.dispatch_workgroups(x, y, 1);
             }

@@ -25,6 +25,10 @@ pub const SHADER_FILES: [(&str, &str); 16] = [
 /// The compute entry point (`shaders/step.wgsl`).
 pub const ENTRY_POINT: &str = "advance";
 
+/// The pipeline constant that switches the fatigue counts on (`override FATIGUE` in
+/// `shaders/step.wgsl`; 0 or 1).
+pub const FATIGUE_CONSTANT: &str = "FATIGUE";
+
 /// The rainflow test kernel's module: the precision, the quantiser, the rainflow counter and
 /// the kernel (`shaders/rainflow_signal.wgsl`), in f32.
 pub const SIGNAL_FILES: [(&str, &str); 4] = [
