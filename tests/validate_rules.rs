@@ -1,9 +1,16 @@
 //! The pass/fail rules of `drumdrive validate` on made-up results: `|g − c| ≤ tol·|c| + floor`,
-//! at least 99 % within and none beyond 5×, stalls and near-breakdown instances on flags only.
+//! at least 99 % within and none beyond 5×, stalls and near-breakdown instances on flags only;
+//! with fatigue, damage and total cycles.
 
+use drumdrive::fatigue::histogram::CycleHistogram;
+use drumdrive::fatigue::instance::{FatigueConfig, FatigueRecord, InstanceSpectra, ShaftDamage, Signal};
+use drumdrive::fatigue::levels::Levels;
+use drumdrive::fatigue::rainflow::SignalCycles;
+use drumdrive::fatigue::teeth::{StageTeeth, ToothSpectra};
+use drumdrive::output::spectra::SpectraTotals;
 use drumdrive::stats::instance::{Extreme, StatRecord};
 use drumdrive::study::outcome::{InstanceFate, InstanceResult};
-use drumdrive::study::validate::{compare, f32_checks, Pair};
+use drumdrive::study::validate::{compare, f32_checks, fatigue_lines, Pair};
 
 fn record(peak: f64) -> StatRecord {
     let e = |v: f64| {
@@ -136,4 +143,93 @@ fn stalls_and_near_breakdown_instances_are_compared_on_flags_only() {
         breakdown_slip: 0.07,
     };
     assert!(compare(&[p], &f32_checks()).iter().all(|l| l.passed));
+}
+
+// ---------------------------------------------------------------------------------------
+// With fatigue: damage within 25 % for at least 99 % of the instances (no 5× rule), every
+// signal's total cycles within 2 %.
+
+fn damage_result(sun: f64) -> InstanceResult {
+    InstanceResult {
+        fatigue: Some(FatigueRecord {
+            window_s: 0.1,
+            clamped: vec![],
+            spectra: None,
+            tooth_damage: None,
+            shaft_damage: Some(ShaftDamage { sun, drum: 1e-6 }),
+        }),
+        ..result(2e5)
+    }
+}
+
+/// Spectra of one sun-shaft cell with `halves` half cycles.
+fn one_cell(halves: u64) -> SpectraTotals {
+    let levels = Levels::new(0.0, 1e4, 4).unwrap();
+    let mut hist = CycleHistogram::new(4);
+    hist.add(0, 3, halves);
+    let teeth = StageTeeth {
+        zs: 1,
+        zp: 1,
+        zr: 1,
+        planets: 1,
+    };
+    let spectra = InstanceSpectra {
+        signals: vec![(
+            Signal::SunShaft,
+            SignalCycles {
+                levels,
+                hist,
+                clamped: 0,
+            },
+        )],
+        teeth: ToothSpectra::from_counts(levels, teeth, [vec![0; 4], vec![0; 4], vec![0; 4], vec![0; 4]], [0; 4]),
+    };
+    let config = FatigueConfig {
+        mesh: levels,
+        sun_shaft: levels,
+        drum_shaft: levels,
+        tooth: None,
+        shafts: None,
+    };
+    let mut t = SpectraTotals::new(config, 0.1, false);
+    t.add_pooled(1, &spectra);
+    t
+}
+
+/// The `damage_shaft_sun` line's (passed, beyond) and the `cycles_sun_shaft_torque` line's
+/// passed, for GPU damages `gpu(i)` against 1e-3 on the CPU and `halves` GPU half cycles
+/// against 1000.
+fn fatigue_line_for(gpu: impl Fn(usize) -> f64, halves: u64) -> ((bool, u64), bool) {
+    let cpu_results: Vec<InstanceResult> = (0..200).map(|_| damage_result(1e-3)).collect();
+    let gpu_results: Vec<InstanceResult> = (0..200).map(|i| damage_result(gpu(i))).collect();
+    let pairs: Vec<Pair> = (0..200)
+        .map(|i| Pair {
+            instance: i as u64,
+            cpu: &cpu_results[i],
+            gpu: &gpu_results[i],
+            cpu_max_slip: Some(0.01),
+            breakdown_slip: 0.07,
+        })
+        .collect();
+    let lines = fatigue_lines(&pairs, &one_cell(1000), &one_cell(halves));
+    let find = |name: &str| lines.iter().find(|l| l.statistic == name).unwrap();
+    let damage = find("damage_shaft_sun");
+    assert_eq!(damage.compared, 200);
+    ((damage.passed, damage.beyond), find("cycles_sun_shaft_torque").passed)
+}
+
+#[test]
+fn fatigue_damage_within_a_quarter_and_cycles_within_two_percent_pass() {
+    assert_eq!(fatigue_line_for(|_| 1.24e-3, 1000), ((true, 0), true));
+    // Two instances of 200 far out: within the 1 %, and damage has no 5× rule.
+    assert_eq!(
+        fatigue_line_for(|i| if i < 2 { 1e-2 } else { 1e-3 }, 1000),
+        ((true, 2), true)
+    );
+    assert_eq!(
+        fatigue_line_for(|i| if i < 3 { 1.3e-3 } else { 1e-3 }, 1000),
+        ((false, 3), true)
+    );
+    assert_eq!(fatigue_line_for(|_| 1e-3, 1019), ((true, 0), true));
+    assert_eq!(fatigue_line_for(|_| 1e-3, 1021), ((true, 0), false));
 }
