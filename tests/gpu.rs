@@ -790,7 +790,7 @@ fn a_series_with_fatigue_on_the_gpu_matches_run_case() {
     let window = Window::new(1000, 3000, DT);
     let case = Case {
         params: &p,
-        initial: initial.clone(),
+        initial,
         steps: 3000,
         record_every: None,
         window,

@@ -171,6 +171,9 @@ pub const DAMAGE_TOLERANCE: f64 = 0.25;
 /// Relative tolerance of a signal's total cycles.
 pub const CYCLES_TOLERANCE: f64 = 0.02;
 
+/// A damage column of a fatigue record.
+type DamageOf = Box<dyn Fn(&FatigueRecord) -> Option<f64>>;
+
 /// The fatigue lines: one per damage column the records have (`damage_<name>`,
 /// `damage_shaft_{sun,drum}`), then one per signal of either spectra total
 /// (`cycles_<signal>`).
@@ -179,7 +182,7 @@ pub fn fatigue_lines(pairs: &[Pair], cpu: &SpectraTotals, gpu: &SpectraTotals) -
         rel: DAMAGE_TOLERANCE,
         floor: 0.0,
     };
-    let mut getters: Vec<(String, Box<dyn Fn(&FatigueRecord) -> Option<f64>>)> = Vec::new();
+    let mut getters: Vec<(String, DamageOf)> = Vec::new();
     for (k, name) in TOOTH_DAMAGE_NAMES.iter().enumerate() {
         getters.push((
             format!("damage_{name}"),
@@ -225,7 +228,7 @@ pub fn fatigue_lines(pairs: &[Pair], cpu: &SpectraTotals, gpu: &SpectraTotals) -
 fn value_line(pairs: &[Pair], name: &str, tol: Tolerance, get: &dyn Fn(&InstanceResult) -> Option<f64>) -> Line {
     let mut l = Line {
         statistic: name.into(),
-        tol: tol,
+        tol,
         compared: 0,
         worst_abs: 0.0,
         worst_rel: 0.0,
