@@ -15,35 +15,69 @@ struct EngagementTrack {
     peak: array<real, 4>,
 }
 
-/// Whether pair `j` (entered at `cycle − j`) of `mesh` is in the zone; false outside 0…3.
-fn in_zone_now(mesh: MeshState, j: i32) -> bool {
-    return j >= 0 && j < 4 && ((mesh.in_zone >> u32(j)) & 1u) == 1u;
+/// `bits` of pairs moved by `shift` places: bit j of the result is bit j − shift of `bits`,
+/// nothing beyond pairs 0…3 (pair j at one step end was pair j − shift at the one before,
+/// when the mesh advanced `shift` cycles in between).
+fn shift_pairs(bits: u32, shift: i32) -> u32 {
+    if (shift >= 4 || shift <= -4) {
+        return 0u;
+    }
+    if (shift >= 0) {
+        return (bits << u32(shift)) & 0xfu;
+    }
+    return bits >> u32(-shift);
 }
 
-/// Whether pair `jp` of `track` was in the zone and is not at `mesh`: its engagement ended.
-fn engagement_ended(track: EngagementTrack, mesh: MeshState, jp: u32) -> bool {
-    let was = ((track.in_zone >> jp) & 1u) == 1u;
-    return was && !in_zone_now(mesh, i32(jp) + (mesh.cycle - track.cycle));
+/// The pairs of `track` (bit jp: entered at `track.cycle − jp`) that were in the zone and are
+/// not at `mesh`: their engagements ended.
+fn engagements_ended(track: EngagementTrack, mesh: MeshState) -> u32 {
+    return track.in_zone & ~shift_pairs(mesh.in_zone, track.cycle - mesh.cycle);
+}
+
+/// The four values of `v` moved by `shift` places like `shift_pairs`, zeros shifted in.
+fn shift_peaks(v: vec4<real>, shift: i32) -> vec4<real> {
+    let z = real(0);
+    switch shift {
+        case 0: {
+            return v;
+        }
+        case 1: {
+            return vec4<real>(z, v.x, v.y, v.z);
+        }
+        case 2: {
+            return vec4<real>(z, z, v.x, v.y);
+        }
+        case 3: {
+            return vec4<real>(z, z, z, v.x);
+        }
+        case -1: {
+            return vec4<real>(v.y, v.z, v.w, z);
+        }
+        case -2: {
+            return vec4<real>(v.z, v.w, z, z);
+        }
+        case -3: {
+            return vec4<real>(v.w, z, z, z);
+        }
+        default: {
+            return vec4<real>(z);
+        }
+    }
+}
+
+/// Lane j true where bit j of `bits` is set.
+fn pair_lanes(bits: u32) -> vec4<bool> {
+    return (vec4<u32>(bits) & vec4<u32>(1u, 2u, 4u, 8u)) != vec4<u32>(0u);
 }
 
 /// The track after `mesh`: its pairs in the zone, each with its peak carried over from the
 /// pair it was at the last step end (if in the zone then) and its force now;
-/// `EngagementTracker::update` after the ended engagements.
+/// `EngagementTracker::update` after the ended engagements. Vector operations, no loop.
 fn engagement_carry(track: EngagementTrack, mesh: MeshState) -> EngagementTrack {
-    var before = track.peak;
-    let force = mesh.pair_force;
-    var out = EngagementTrack(mesh.cycle, mesh.in_zone, array<real, 4>(real(0), real(0), real(0), real(0)));
     let shift = mesh.cycle - track.cycle;
-    for (var j = 0u; j < 4u; j++) {
-        if (((mesh.in_zone >> j) & 1u) == 0u) {
-            continue;
-        }
-        let jp = i32(j) - shift;
-        var carried = real(0);
-        if (jp >= 0 && jp < 4 && ((track.in_zone >> u32(jp)) & 1u) == 1u) {
-            carried = before[jp];
-        }
-        out.peak[j] = max(carried, force[j]);
-    }
-    return out;
+    let before = vec4<real>(track.peak[0], track.peak[1], track.peak[2], track.peak[3]);
+    let zero = vec4<real>(real(0));
+    let carried = select(zero, shift_peaks(before, shift), pair_lanes(shift_pairs(track.in_zone, shift)));
+    let peak = select(zero, max(carried, mesh.pair_force), pair_lanes(mesh.in_zone));
+    return EngagementTrack(mesh.cycle, mesh.in_zone, array<real, 4>(peak.x, peak.y, peak.z, peak.w));
 }

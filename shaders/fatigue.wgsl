@@ -65,14 +65,18 @@ fn track_sun_planet(fa: ptr<function, FatigueAcc>, i: u32, p: InstanceParams, k:
     let track = (*fa).tracks_sp[k];
     var peak = track.peak;
     var sun_offset = p.sun_offset;
-    for (var jp = 0u; jp < 4u; jp++) {
-        if (counts && engagement_ended(track, mesh, jp)) {
-            let m = track.cycle - i32(jp);
-            let sun = rem_euclid(m + sun_offset[k], p.zs);
-            let clamped = sun_planet_engagement(fatigue_control.teeth, i, p, k, sun, rem_euclid(m, p.zp), peak[jp]);
-            (*fa).tooth_clamped[GROUP_SUN] += clamped.x;
-            (*fa).tooth_clamped[GROUP_PLANET_SUN] += clamped.y;
+    var ended = select(0u, engagements_ended(track, mesh), counts);
+    loop {
+        if (ended == 0u) {
+            break;
         }
+        let jp = firstTrailingBit(ended);
+        ended &= ended - 1u;
+        let m = track.cycle - i32(jp);
+        let sun = rem_euclid(m + sun_offset[k], p.zs);
+        let clamped = sun_planet_engagement(fatigue_control.teeth, i, p, k, sun, rem_euclid(m, p.zp), peak[jp]);
+        (*fa).tooth_clamped[GROUP_SUN] += clamped.x;
+        (*fa).tooth_clamped[GROUP_PLANET_SUN] += clamped.y;
     }
     (*fa).tracks_sp[k] = engagement_carry(track, mesh);
 }
@@ -83,22 +87,27 @@ fn track_planet_ring(fa: ptr<function, FatigueAcc>, i: u32, p: InstanceParams, k
     let track = (*fa).tracks_pr[k];
     var peak = track.peak;
     var ring_offset = p.ring_offset;
-    for (var jp = 0u; jp < 4u; jp++) {
-        if (counts && engagement_ended(track, mesh, jp)) {
-            let m = track.cycle - i32(jp);
-            let tooth = rem_euclid(m + p.planet_ring_offset, p.zp);
-            let ring = rem_euclid(m + ring_offset[k], p.zr);
-            let clamped = planet_ring_engagement(fatigue_control.teeth, i, p, k, tooth, ring, peak[jp]);
-            (*fa).tooth_clamped[GROUP_PLANET_RING] += clamped.x;
-            (*fa).tooth_clamped[GROUP_RING] += clamped.y;
+    var ended = select(0u, engagements_ended(track, mesh), counts);
+    loop {
+        if (ended == 0u) {
+            break;
         }
+        let jp = firstTrailingBit(ended);
+        ended &= ended - 1u;
+        let m = track.cycle - i32(jp);
+        let tooth = rem_euclid(m + p.planet_ring_offset, p.zp);
+        let ring = rem_euclid(m + ring_offset[k], p.zr);
+        let clamped = planet_ring_engagement(fatigue_control.teeth, i, p, k, tooth, ring, peak[jp]);
+        (*fa).tooth_clamped[GROUP_PLANET_RING] += clamped.x;
+        (*fa).tooth_clamped[GROUP_RING] += clamped.y;
     }
     (*fa).tracks_pr[k] = engagement_carry(track, mesh);
 }
 
 /// Takes the state at index `n` (0 = initial; every state in order), observed as `o` with its
-/// meshes in `e`; `InstanceFatigue::record`. Loop passes: the planet loops 2(N + 1), four
-/// pair loops of 5 per planet, and one per sample plus one per closed cycle.
+/// meshes in `e`; `InstanceFatigue::record`. Loop passes: the planet loops 2(N + 1), per
+/// planet two loops over the ended engagements (at most 4, plus one), and one per sample plus
+/// one per closed cycle.
 fn record_fatigue(fa: ptr<function, FatigueAcc>, i: u32, n: u32, p: InstanceParams, o: Observed, e: Eval) {
     let c = fatigue_control;
     if (n > c.n_to) {

@@ -105,14 +105,14 @@ fn the_baseline_takes_203_steps_per_dispatch() {
 }
 
 #[test]
-fn with_fatigue_on_64_levels_the_baseline_takes_117_steps_per_dispatch() {
+fn with_fatigue_on_64_levels_the_baseline_takes_138_steps_per_dispatch() {
     let bounds = LoopBounds {
         fatigue_levels: 64,
         ..baseline_bounds()
     };
-    assert_eq!(bounds.per_record(), 15 + 110);
-    assert_eq!((bounds.per_step(), bounds.fixed()), (271, 806));
-    assert_eq!(bounds.steps_per_dispatch(), 117);
+    assert_eq!(bounds.per_record(), 15 + 70);
+    assert_eq!((bounds.per_step(), bounds.fixed()), (231, 766));
+    assert_eq!(bounds.steps_per_dispatch(), 138);
 }
 
 /// The loop bounds of the baseline: 4 planets, 2 pairs per mesh, one pulse (hardness loop 2).

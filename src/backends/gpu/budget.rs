@@ -32,15 +32,15 @@
 //!   `fixed = 4 + E + R + K`.
 //!
 //! With fatigue on L levels (`shaders/fatigue.wgsl`) recording a state also makes, per
-//! state, the two planet loops 2(N + 1), four pair loops of 5 passes per planet 20N, and per
-//! each of the 2N + 2 samples the closing pass of its cycle loop and, amortised, one closed
-//! cycle (a cycle removes two stack points, which were there at the start of the dispatch,
-//! at most 2L − 1, or were pushed in it, at most one per sample): `F = 26N + 6` per state,
-//! and `(2N + 2)·L` once per dispatch.
+//! state, the two planet loops 2(N + 1), two loops over the ended engagements per planet (at
+//! most 4 and the pass that leaves) 10N, and per each of the 2N + 2 samples the closing pass
+//! of its cycle loop and, amortised, one closed cycle (a cycle removes two stack points,
+//! which were there at the start of the dispatch, at most 2L − 1, or were pushed in it, at
+//! most one per sample): `F = 16N + 6` per state, and `(2N + 2)·L` once per dispatch.
 //!
 //! Steps per dispatch `S = floor((32 768 − fixed) / per step)`. The baseline (N = 4,
 //! P_E = P_I = 2, one pulse, H = 2): E = 36, R = 15, per step 161, fixed 56, S = 203; with
-//! fatigue on 64 levels F = 110, per step 271, fixed 806, S = 117.
+//! fatigue on 64 levels F = 70, per step 231, fixed 766, S = 138.
 
 /// Loop passes one dispatch may use: half of lavapipe's 65 535, a margin for the driver.
 pub const DISPATCH_BUDGET: u64 = 32_768;
@@ -80,7 +80,7 @@ impl LoopBounds {
     /// `R` (+ `F` with fatigue): passes of recording one state.
     pub fn per_record(&self) -> u64 {
         let n = self.planets;
-        let fatigue = if self.fatigue_levels > 0 { 26 * n + 6 } else { 0 };
+        let fatigue = if self.fatigue_levels > 0 { 16 * n + 6 } else { 0 };
         3 * (n + 1) + fatigue
     }
 

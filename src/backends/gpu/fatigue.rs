@@ -75,6 +75,18 @@ impl ChunkFatigue {
         })
     }
 
+    /// Bytes per instance of the residue stacks and of the flank Miner sums, in precision `R`.
+    pub fn instance_bytes<R: GpuReal>(config: FatigueConfig, teeth: StageTeeth) -> [usize; 2] {
+        let f = ChunkFatigue {
+            config,
+            teeth,
+            n_from: 0,
+            n_to: 0,
+            window_s: 0.0,
+        };
+        [4 * f.stack_words_per_instance(), size_of::<R>() * f.flank_stride()]
+    }
+
     /// Levels L of every signal.
     pub fn levels(&self) -> u32 {
         self.config.mesh.count()

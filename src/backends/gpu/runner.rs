@@ -293,13 +293,14 @@ impl GpuStudyRunner {
             let stage = StageTeeth::new(&params.design.planetary);
             let fatigue_fits = |members: usize| {
                 how.fatigue.is_none_or(|c| {
-                    let f = ChunkFatigue::new(c, stage, 0, 0, how.dt).expect("window 0");
-                    fits(members, 4 * f.stack_words_per_instance()) && fits(members, size_of::<R>() * f.flank_stride())
+                    ChunkFatigue::instance_bytes::<R>(c, stage)
+                        .iter()
+                        .all(|&bytes| fits(members, bytes))
                 })
             };
             if !group.members.is_empty()
                 && (group.members.len() == chunk
-                    || group.stage != Some(stage)
+                    || (how.fatigue.is_some() && group.stage != Some(stage))
                     || !fits(group.teeth + teeth, size_of::<ToothError<R>>())
                     || !fits(group.pulses + pulses, size_of::<Pulse<R>>())
                     || !fatigue_fits(group.members.len() + 1))
