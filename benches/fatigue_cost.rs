@@ -17,8 +17,8 @@
 //!   adapter has `SHADER_F64`, end to end (packing, upload, dispatches, read-backs,
 //!   conversion, the host's end of the window). Shader compilation and a first small
 //!   dispatch are not timed. With fatigue a dispatch takes fewer steps (the loop budget of
-//!   `src/backends/gpu/budget.rs`: 117 instead of 203 for this case), so the GPU cost
-//!   includes the extra dispatches; a third run without fatigue at 117 steps per dispatch
+//!   `src/backends/gpu/budget.rs`: 138 instead of 203 for this case), so the GPU cost
+//!   includes the extra dispatches; a third run without fatigue at the same steps per dispatch
 //!   (`Tuning::steps_per_dispatch`, not in the smoke run) measures their share, its "with"
 //!   column being that run.
 //!
