@@ -37,5 +37,8 @@ fi
     timeout 150 cargo bench --bench gpu_step 2>/dev/null | grep -E '^\|' |
         awk -F'|' 'NR <= 2 { print $0 " fraction of 66.9 TFLOP/s |"; next }
                    { g = $5 + 0; printf "%s %.4f |\n", $0, g / 66900 }' || true
+    echo
+    echo "## fatigue_cost (rainflow and tooth spectra as a fraction of the integration time)"
+    timeout 150 cargo bench --bench fatigue_cost 2>/dev/null | grep -E '^\||steps per dispatch' || true
 } | tee "$log"
 echo "wrote $log"
