@@ -6,7 +6,7 @@
 //! None`) and with it (the [`fatigue_config`] below: 64 levels per signal, tooth and shaft
 //! damage), and the cost is `(t_with − t_without)/t_without`. The 256 instances are
 //! `scenarios/paper-dynamic.toml`'s design with its form-error phase and sun mesh stiffness
-//! varied (as `benches/gpu_step.rs`), from the loaded start, 20 000 steps of 5 µs (0.1 s, 3.6
+//! varied (`benches/common`, as `benches/gpu_step.rs`), from the loaded start, 20 000 steps of 5 µs (0.1 s, 3.6
 //! periods of the 36.4 Hz mesh frequency). The window is states 4 000 ..= 20 000 (0.02 s to
 //! 0.1 s): statistics and rainflow count its states; engagements are tracked from state 0
 //! and count when they end inside it.
@@ -35,20 +35,20 @@
 //! fatigue_cost -- --test` for a quick smoke run (16 instances, 6 000 steps, window from
 //! state 0). Figures measured on lavapipe are in `benches/RESULTS-fatigue.md`.
 
+mod common;
+
+use common::{open_adapter, paper_instances};
 use drumdrive::backends::gpu::budget::LoopBounds;
-use drumdrive::backends::gpu::{list_adapters, AdapterChoice, GpuChunk, GpuContext, GpuStudyRunner, Precision, Tuning};
+use drumdrive::backends::gpu::{GpuChunk, GpuStudyRunner, Precision, Tuning};
 use drumdrive::fatigue::instance::{FatigueConfig, InstanceSpectra, ShaftsSn};
 use drumdrive::fatigue::levels::Levels;
 use drumdrive::fatigue::sn::{MinerRule, ShaftSn, SnCurve, ToothSn, ISO6336_BENDING, ISO6336_CONTACT};
 use drumdrive::fatigue::teeth::ToothGroup;
 use drumdrive::model::initial::Start;
-use drumdrive::model::teeth::ToothRecords;
-use drumdrive::scenario::Scenario;
 use drumdrive::stats::instance::Window;
 use drumdrive::study::inputs::InstanceInputs;
 use drumdrive::study::outcome::{run_instance, InstanceFate, InstanceResult, Integration};
 use rayon::prelude::*;
-use std::path::Path;
 use std::time::Instant;
 
 /// RK4 step, s.
@@ -63,28 +63,6 @@ const CPU_REPEATS: usize = 3;
 
 /// Timed repeats of each GPU pair in the full run (lavapipe's runs are long, its cost large).
 const GPU_REPEATS: usize = 1;
-
-/// `count` instances of the paper's dynamic case, form-error phase and sun mesh stiffness
-/// varied per instance so that no two are alike (as `benches/gpu_step.rs`).
-fn instances(count: usize) -> Vec<InstanceInputs> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper-dynamic.toml");
-    let scenario = Scenario::from_path(&path).unwrap_or_else(|e| panic!("{e}"));
-    let base = scenario.design();
-    (0..count)
-        .map(|i| {
-            let mut design = base.clone();
-            design.errors.phi = 1e-3 * i as f64;
-            design.planetary.k_sp *= 1.0 + 1e-6 * i as f64;
-            InstanceInputs {
-                instance: i as u64,
-                records: ToothRecords::from_design(&design),
-                design,
-                scalars: vec![],
-                inclusions: vec![],
-            }
-        })
-        .collect()
-}
 
 /// What is counted and damaged: the `[fatigue]` section of `tests/fatigue_cli.rs` with the
 /// original Miner rule. 64 levels on every signal: mesh forces and tooth peaks −1e4 … 3e5 N,
@@ -266,7 +244,7 @@ fn main() {
     };
     let config = fatigue_config();
     let how = |fatigue: bool| integration(steps, n_from, fatigue.then_some(config));
-    let inputs = instances(count);
+    let inputs = paper_instances(count);
 
     // Steps per GPU dispatch of this case (N = 4, P_E = P_I = 2, one pulse, H = 2).
     let bounds = |fatigue_levels: u64| LoopBounds {
@@ -277,10 +255,8 @@ fn main() {
         hardness: 2,
         fatigue_levels,
     };
-    let adapters = list_adapters();
-    let adapter = adapters.iter().find(|a| !a.is_software).or(adapters.first());
-    let ctx = match adapter {
-        Some(a) => Some(GpuContext::new(&AdapterChoice::Index(a.index)).unwrap_or_else(|e| panic!("{e}"))),
+    let ctx = match open_adapter() {
+        Some(ctx) => Some(ctx),
         None if std::env::var_os("CI").is_some() => panic!("fatigue_cost: no GPU adapter (CI is set)"),
         None => {
             println!("fatigue_cost: no GPU adapter; timing the CPU only");

@@ -47,41 +47,19 @@
 //! **Per instance-step: 4 × 1026.28 + 393 + 22 = 4520.12 ≈ 4520 flops** (the CPU reference's
 //! 2519 of `benches/cpu_step.rs` count a library `sin_cos` as 2 and do not count statistics).
 
-use drumdrive::backends::gpu::{list_adapters, AdapterChoice, GpuContext, GpuStudyRunner, Precision, Tuning};
+mod common;
+
+use common::{open_adapter, paper_instances};
+use drumdrive::backends::gpu::{GpuStudyRunner, Precision, Tuning};
 use drumdrive::model::initial::Start;
-use drumdrive::model::teeth::ToothRecords;
-use drumdrive::scenario::Scenario;
 use drumdrive::stats::instance::Window;
 use drumdrive::study::inputs::InstanceInputs;
 use drumdrive::study::outcome::{run_instance, InstanceFate, Integration};
 use rayon::prelude::*;
-use std::path::Path;
 use std::time::Instant;
 
 /// Flops per instance-step of the f32 twin (the count above).
 const FLOPS_PER_STEP: f64 = 4.0 * 1026.28 + 393.0 + 22.0;
-
-/// `count` instances of the paper's dynamic case, form-error phase and sun mesh stiffness
-/// varied per instance so that no two are alike.
-fn instances(count: usize) -> Vec<InstanceInputs> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper-dynamic.toml");
-    let scenario = Scenario::from_path(&path).unwrap_or_else(|e| panic!("{e}"));
-    let base = scenario.design();
-    (0..count)
-        .map(|i| {
-            let mut design = base.clone();
-            design.errors.phi = 1e-3 * i as f64;
-            design.planetary.k_sp *= 1.0 + 1e-6 * i as f64;
-            InstanceInputs {
-                instance: i as u64,
-                records: ToothRecords::from_design(&design),
-                design,
-                scalars: vec![],
-                inclusions: vec![],
-            }
-        })
-        .collect()
-}
 
 /// Instance-steps per second of `run` over `inputs`, after checking that every instance
 /// completed.
@@ -103,12 +81,10 @@ fn main() {
     } else {
         (&[1024, 8192, 65_536], 200)
     };
-    let adapters = list_adapters();
-    let Some(adapter) = adapters.iter().find(|a| !a.is_software).or(adapters.first()) else {
+    let Some(ctx) = open_adapter() else {
         println!("gpu_step: no GPU adapter; nothing to measure");
         return;
     };
-    let ctx = GpuContext::new(&AdapterChoice::Index(adapter.index)).unwrap_or_else(|e| panic!("{e}"));
     let info = ctx.adapter_info();
     println!(
         "gpu_step: {} ({:?}, {:?}, {} {}); CPU reference on {} threads; {steps} steps per instance; \
@@ -142,7 +118,7 @@ fn main() {
     println!("| instances | backend | instance-steps/s | GFLOP/s (f32 count) |");
     println!("|---|---|---|---|");
     for &count in sizes {
-        let inputs = instances(count);
+        let inputs = paper_instances(count);
         let cpu = rate(&inputs, steps, || {
             inputs
                 .par_iter()

@@ -1,15 +1,10 @@
 //! `drumdrive run` and `drumdrive modes` end to end through the binary.
 
+mod common;
+
+use common::drumdrive;
 use drumdrive::output::parquet::read_table;
 use std::path::Path;
-use std::process::Command;
-
-fn drumdrive(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_drumdrive"))
-        .args(args)
-        .output()
-        .unwrap()
-}
 
 /// The paper-dynamic scenario with `edits` applied to its text, written to `dir/name`.
 fn scenario(dir: &Path, name: &str, edits: &[(&str, &str)]) -> String {

@@ -1,22 +1,12 @@
 //! Fatigue spectra end to end: `run` and `study` write `spectra.parquet`, damage and life
 //! columns, B10 lives and target-life exceedance; shards sum to the unsharded spectra.
 
+mod common;
+
+use common::drumdrive_ok;
 use drumdrive::output::parquet::{read_table, ReadTable};
 use std::path::Path;
 use std::process::Command;
-
-fn drumdrive(args: &[&str]) -> std::process::Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_drumdrive"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "drumdrive {args:?}:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
 
 const FATIGUE: &str = r#"
 [fatigue]
@@ -75,7 +65,7 @@ fn run_writes_spectra_with_per_tooth_rows_and_metadata() {
     let dir = tempfile::tempdir().unwrap();
     let sc = scenario(dir.path(), FATIGUE);
     let out = dir.path().join("run");
-    let r = drumdrive(&["run", &sc, "--out", out.to_str().unwrap()]);
+    let r = drumdrive_ok(&["run", &sc, "--out", out.to_str().unwrap()]);
     let t = read_table(&out.join("spectra.parquet")).unwrap();
     let names = [
         "signal",
@@ -127,7 +117,7 @@ fn study_adds_damage_lives_b10_and_target_life_and_shards_sum_to_the_whole() {
     let dir = tempfile::tempdir().unwrap();
     let sc = scenario(dir.path(), &format!("{FATIGUE}{STUDY}"));
     let whole = dir.path().join("whole");
-    drumdrive(&["study", &sc, "--out", whole.to_str().unwrap()]);
+    drumdrive_ok(&["study", &sc, "--out", whole.to_str().unwrap()]);
     let rows = read_table(&whole.join("instances/part-0-of-1.parquet")).unwrap();
     for c in [
         "damage_bending_sun",
@@ -174,7 +164,7 @@ fn study_adds_damage_lives_b10_and_target_life_and_shards_sum_to_the_whole() {
     // Two shards and summarize give the same spectra.
     let split = dir.path().join("split");
     for k in 0..2 {
-        drumdrive(&[
+        drumdrive_ok(&[
             "study",
             &sc,
             "--out",
@@ -183,7 +173,7 @@ fn study_adds_damage_lives_b10_and_target_life_and_shards_sum_to_the_whole() {
             &format!("{k}/2"),
         ]);
     }
-    drumdrive(&["summarize", split.to_str().unwrap()]);
+    drumdrive_ok(&["summarize", split.to_str().unwrap()]);
     let a = read_table(&whole.join("spectra.parquet")).unwrap();
     let b = read_table(&split.join("spectra.parquet")).unwrap();
     for c in ["signal", "kind"] {

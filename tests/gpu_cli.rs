@@ -4,9 +4,11 @@
 //! adapter these tests print a notice and pass, unless `CI` or `DRUMDRIVE_REQUIRE_GPU=1` is
 //! set: then they fail.
 
+mod common;
+
+use common::{drumdrive, drumdrive_ok};
 use drumdrive::backends::gpu::list_adapters;
 use drumdrive::output::parquet::read_table;
-use std::process::{Command, Output};
 
 fn gpu_present() -> bool {
     if !list_adapters().is_empty() {
@@ -21,24 +23,6 @@ fn gpu_present() -> bool {
     false
 }
 
-fn drumdrive(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_drumdrive"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn ok(args: &[&str]) -> Output {
-    let out = drumdrive(args);
-    assert!(
-        out.status.success(),
-        "drumdrive {args:?}:\n{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
 #[test]
 fn validate_passes_the_ci_study_in_f32_and_f64() {
     if !gpu_present() {
@@ -47,7 +31,7 @@ fn validate_passes_the_ci_study_in_f32_and_f64() {
     let dir = tempfile::tempdir().unwrap();
     for precision in ["f32", "f64"] {
         let table = dir.path().join(format!("{precision}.parquet"));
-        let out = ok(&[
+        let out = drumdrive_ok(&[
             "validate",
             "scenarios/gpu-validate.toml",
             "--precision",
@@ -100,7 +84,7 @@ fn gpu_study_rows_are_identical_for_chunks_and_shards_and_carry_the_device() {
     let dir = tempfile::tempdir().unwrap();
     let one = dir.path().join("one");
     let sc = "scenarios/gpu-validate.toml";
-    ok(&[
+    drumdrive_ok(&[
         "study",
         sc,
         "--out",
@@ -113,7 +97,7 @@ fn gpu_study_rows_are_identical_for_chunks_and_shards_and_carry_the_device() {
         "40",
     ]);
     let small = dir.path().join("small");
-    ok(&[
+    drumdrive_ok(&[
         "study",
         sc,
         "--out",
@@ -127,7 +111,7 @@ fn gpu_study_rows_are_identical_for_chunks_and_shards_and_carry_the_device() {
     ]);
     let split = dir.path().join("split");
     for k in 0..2 {
-        ok(&[
+        drumdrive_ok(&[
             "study",
             sc,
             "--out",
@@ -140,7 +124,7 @@ fn gpu_study_rows_are_identical_for_chunks_and_shards_and_carry_the_device() {
             &format!("{k}/2"),
         ]);
     }
-    ok(&["summarize", split.to_str().unwrap()]);
+    drumdrive_ok(&["summarize", split.to_str().unwrap()]);
     let peaks = |p: &std::path::Path| {
         let t = read_table(p).unwrap();
         let ids = t.i64_column("instance").unwrap();
@@ -217,8 +201,8 @@ fn run_on_the_gpu_writes_the_same_columns_and_close_values() {
     let sc = dir.path().join("short.toml");
     std::fs::write(&sc, text).unwrap();
     let (cpu, gpu) = (dir.path().join("cpu"), dir.path().join("gpu"));
-    ok(&["run", sc.to_str().unwrap(), "--out", cpu.to_str().unwrap()]);
-    ok(&[
+    drumdrive_ok(&["run", sc.to_str().unwrap(), "--out", cpu.to_str().unwrap()]);
+    drumdrive_ok(&[
         "run",
         sc.to_str().unwrap(),
         "--out",
@@ -257,6 +241,6 @@ fn precision_rules_and_adapters() {
     if !gpu_present() {
         return;
     }
-    let out = ok(&["adapters"]);
+    let out = drumdrive_ok(&["adapters"]);
     assert!(String::from_utf8_lossy(&out.stdout).contains("SHADER_F64"));
 }

@@ -2,22 +2,12 @@
 //! `--instances` prefix property, divergence flags, the nominal identity, and
 //! `run --study-instance`.
 
+mod common;
+
+use common::drumdrive_ok;
 use drumdrive::output::parquet::{read_table, ReadTable};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn drumdrive(args: &[&str]) -> std::process::Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_drumdrive"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "drumdrive {args:?} failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
 
 /// A small study on the loaded paper case: 20 ms window with one scenario pulse inside.
 const STUDY: &str = r#"
@@ -121,7 +111,7 @@ fn file_bits(path: &Path) -> Vec<Vec<String>> {
 fn run_study(sc: &str, out: &Path, extra: &[&str]) {
     let mut args = vec!["study", sc, "--out", out.to_str().unwrap()];
     args.extend_from_slice(extra);
-    drumdrive(&args);
+    drumdrive_ok(&args);
 }
 
 #[test]
@@ -156,7 +146,7 @@ fn rows_and_summaries_are_bit_identical_for_threads_chunks_and_shards() {
         run_study(&sc, &sharded, &["--shard", &format!("{k}/3"), "--threads", "2"]);
     }
     assert!(!sharded.join("summary.parquet").exists(), "a shard writes no summary");
-    drumdrive(&["summarize", sharded.to_str().unwrap()]);
+    drumdrive_ok(&["summarize", sharded.to_str().unwrap()]);
     let parts: Vec<PathBuf> = (0..3)
         .map(|k| sharded.join(format!("instances/part-{k}-of-3.parquet")))
         .collect();
@@ -254,7 +244,7 @@ fn study_instance_reproduces_its_row() {
     let out = dir.path().join("study");
     run_study(&sc, &out, &[]);
     let one = dir.path().join("one");
-    drumdrive(&["run", &sc, "--out", one.to_str().unwrap(), "--study-instance", "13"]);
+    drumdrive_ok(&["run", &sc, "--out", one.to_str().unwrap(), "--study-instance", "13"]);
     let (names, rows) = rows_by_instance(&[out.join("instances/part-0-of-1.parquet")]);
     let (names1, row) = rows_by_instance(&[one.join("run_stats.parquet")]);
     assert_eq!(names, names1);
@@ -338,7 +328,7 @@ t_to = 0.04
     let (names, rows) = rows_by_instance(&[out.join("instances/part-0-of-1.parquet")]);
     let stats_from = names.iter().position(|n| n == "peak_sp_force_n").unwrap();
     let nominal = dir.path().join("nominal");
-    drumdrive(&["run", &sc, "--out", nominal.to_str().unwrap(), "--study-instance", "0"]);
+    drumdrive_ok(&["run", &sc, "--out", nominal.to_str().unwrap(), "--study-instance", "0"]);
     let (_, reference) = rows_by_instance(&[nominal.join("run_stats.parquet")]);
     for (i, r) in rows.iter().enumerate() {
         assert_eq!(

@@ -1,4 +1,4 @@
-//! Shared test fixtures: the MODEL.md §7 baseline design.
+//! Shared test fixtures: the MODEL.md §7 baseline design; running the `drumdrive` binary.
 #![allow(dead_code)]
 
 use drumdrive::model::design::*;
@@ -93,4 +93,25 @@ pub fn smooth_design() -> Design {
     d.errors.f_fa = 0.0;
     d.load.pulse.clear();
     d
+}
+
+/// Runs the `drumdrive` binary with `args`.
+pub fn drumdrive(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_drumdrive"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// Runs the `drumdrive` binary with `args`, which must succeed (its output in the message if
+/// not).
+pub fn drumdrive_ok(args: &[&str]) -> std::process::Output {
+    let out = drumdrive(args);
+    assert!(
+        out.status.success(),
+        "drumdrive {args:?}:\n{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
 }

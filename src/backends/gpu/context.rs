@@ -188,3 +188,54 @@ impl GpuContext {
         self.device.limits()
     }
 }
+
+/// Waits for submission `index` (all work when `None`), then reports any device loss or
+/// uncaptured error.
+pub(crate) fn wait(
+    device: &wgpu::Device,
+    events: &DeviceEvents,
+    index: Option<wgpu::SubmissionIndex>,
+) -> Result<(), GpuError> {
+    device
+        .poll(wgpu::PollType::Wait {
+            submission_index: index,
+            timeout: None,
+        })
+        .map_err(|e| GpuError::DeviceLost(e.to_string()))?;
+    events.check()
+}
+
+/// The contents of `buffer` (with `COPY_SRC`) as `T`s, after the work submitted before.
+pub(crate) fn read_buffer<T: bytemuck::Pod>(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    events: &DeviceEvents,
+    buffer: &wgpu::Buffer,
+) -> Result<Vec<T>, GpuError> {
+    let staging = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("read back"),
+        size: buffer.size(),
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, buffer.size());
+    let index = queue.submit([encoder.finish()]);
+    let (send, receive) = std::sync::mpsc::channel();
+    staging.map_async(wgpu::MapMode::Read, .., move |r| {
+        // The receiver waits below; it cannot be gone.
+        let _ = send.send(r);
+    });
+    wait(device, events, Some(index))?;
+    receive
+        .recv()
+        .map_err(|e| GpuError::Readback(e.to_string()))?
+        .map_err(|e| GpuError::Readback(e.to_string()))?;
+    let view = staging
+        .get_mapped_range(..)
+        .map_err(|e| GpuError::Readback(format!("{e:?}")))?;
+    let out = bytemuck::pod_collect_to_vec(&view);
+    drop(view);
+    staging.unmap();
+    Ok(out)
+}

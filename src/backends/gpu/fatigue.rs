@@ -34,12 +34,8 @@ pub struct ChunkFatigue {
     window_s: f64,
 }
 
-/// The control uniform of a chunk without fatigue (its pipeline does not read it).
-pub fn disabled_control() -> FatigueControl {
-    FatigueControl::default()
-}
-
-fn levels(l: &CpuLevels) -> Levels {
+/// A signal's levels as the WGSL quantiser takes them.
+pub fn gpu_levels(l: &CpuLevels) -> Levels {
     let (lo, inv_w) = l.f32_constants();
     Levels {
         lo,
@@ -60,6 +56,26 @@ fn sn_curve(c: &CpuSnCurve) -> SnCurve {
             MinerRule::Haibach => MINER_HAIBACH,
         },
     }
+}
+
+/// Rainflow cells of a signal on `levels` levels, `L(L − 1)/2` (the triangle of
+/// `CycleHistogram`).
+pub fn cells(levels: u32) -> usize {
+    let l = levels as usize;
+    l * (l - 1) / 2
+}
+
+/// Words of one residue stack on `levels` levels: `2L` levels, four per word.
+pub fn stack_words(levels: u32) -> usize {
+    (2 * levels as usize).div_ceil(4)
+}
+
+/// The first `len` levels of a residue stack as the shaders pack it, four to a word, the
+/// first in the lowest byte.
+pub fn residue_points(words: &[u32], len: u32) -> Vec<u8> {
+    (0..len as usize)
+        .map(|k| (words[k / 4] >> (8 * (k % 4))) as u8)
+        .collect()
 }
 
 impl ChunkFatigue {
@@ -97,15 +113,12 @@ impl ChunkFatigue {
         2 * self.teeth.planets as usize + 2
     }
 
-    /// Rainflow cells of one signal, `L(L − 1)/2`.
     fn cells(&self) -> usize {
-        let l = self.levels() as usize;
-        l * (l - 1) / 2
+        cells(self.levels())
     }
 
-    /// Words of one residue stack: `2L` levels, four per word.
     fn stack_words(&self) -> usize {
-        (2 * self.levels() as usize).div_ceil(4)
+        stack_words(self.levels())
     }
 
     /// Residue stack words of one instance.
@@ -145,12 +158,12 @@ impl ChunkFatigue {
             contact: sn_curve(&t.contact),
         });
         FatigueControl {
-            mesh: levels(&c.mesh),
-            sun_shaft: levels(&c.sun_shaft),
-            drum_shaft: levels(&c.drum_shaft),
+            mesh: gpu_levels(&c.mesh),
+            sun_shaft: gpu_levels(&c.sun_shaft),
+            drum_shaft: gpu_levels(&c.drum_shaft),
             teeth: ToothControl {
                 sn,
-                levels: levels(&c.mesh),
+                levels: gpu_levels(&c.mesh),
                 hist_base: (self.signals() * self.cells()) as u32,
                 stride: self.flank_stride() as u32,
                 damage: c.tooth.is_some() as u32,
@@ -267,10 +280,7 @@ impl ChunkFatigue {
         let mut clamped = Vec::with_capacity(self.signals() + 4);
         for (s, (signal, cycles)) in pooled.signals.iter_mut().enumerate() {
             let signal = *signal;
-            let len = acc.residue_len[s] as usize;
-            let points: Vec<u8> = (0..len)
-                .map(|k| (stacks[s * words + k / 4] >> (8 * (k % 4))) as u8)
-                .collect();
+            let points = residue_points(&stacks[s * words..(s + 1) * words], acc.residue_len[s]);
             let residue = Rainflow::from_residue(&points).map_err(|e| GpuError::Residue {
                 instance,
                 signal: signal.name(),

@@ -13,9 +13,9 @@
 //! same for any chunking too, once the chunks' sums are added.
 
 use super::budget::LoopBounds;
-use super::context::{DeviceEvents, GpuContext};
+use super::context::{read_buffer, wait, DeviceEvents, GpuContext};
 use super::error::GpuError;
-use super::fatigue::{disabled_control, ChunkFatigue};
+use super::fatigue::ChunkFatigue;
 use super::layout::*;
 use super::pack::{empty_accumulator, pack, stat_record, Packed};
 use super::shaders::{source, Precision, ENTRY_POINT, FATIGUE_CONSTANT};
@@ -636,7 +636,8 @@ impl GpuStudyRunner {
         let accumulators = vec![empty_accumulator::<R>(); members.len()];
         let rows = vec![ObservationRow::<R>::default(); row_count.max(1) as usize];
         let n = members.len();
-        let fatigue_control = fatigue.map_or_else(disabled_control, ChunkFatigue::control);
+        // A chunk without fatigue runs the pipeline that does not read the control.
+        let fatigue_control = fatigue.map_or_else(FatigueControl::default, ChunkFatigue::control);
         let accs = vec![FatigueAcc::<R>::default(); if fatigue.is_some() { n } else { 1 }];
         let non_empty = |len: usize| len.max(1);
         let stacks = vec![0u32; non_empty(fatigue.map_or(0, |f| n * f.stack_words_per_instance()))];
@@ -756,43 +757,12 @@ impl GpuStudyRunner {
 
     /// Waits for submission `index` (all work when `None`).
     fn wait(&self, index: Option<wgpu::SubmissionIndex>) -> Result<(), GpuError> {
-        self.device
-            .poll(wgpu::PollType::Wait {
-                submission_index: index,
-                timeout: None,
-            })
-            .map_err(|e| GpuError::DeviceLost(e.to_string()))?;
-        self.events.check()
+        wait(&self.device, &self.events, index)
     }
 
     /// The contents of `buffer` as `T`s.
     fn read<T: bytemuck::Pod>(&self, buffer: &wgpu::Buffer) -> Result<Vec<T>, GpuError> {
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("read back"),
-            size: buffer.size(),
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut encoder = self.device.create_command_encoder(&Default::default());
-        encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, buffer.size());
-        let index = self.queue.submit([encoder.finish()]);
-        let (send, receive) = std::sync::mpsc::channel();
-        staging.map_async(wgpu::MapMode::Read, .., move |r| {
-            // The receiver waits below; it cannot be gone.
-            let _ = send.send(r);
-        });
-        self.wait(Some(index))?;
-        receive
-            .recv()
-            .map_err(|e| GpuError::Readback(e.to_string()))?
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
-        let view = staging
-            .get_mapped_range(..)
-            .map_err(|e| GpuError::Readback(format!("{e:?}")))?;
-        let out = bytemuck::pod_collect_to_vec(&view);
-        drop(view);
-        staging.unmap();
-        Ok(out)
+        read_buffer(&self.device, &self.queue, &self.events, buffer)
     }
 }
 

@@ -3,9 +3,10 @@
 //! study, fed with given samples instead of integrated ones, so that a test can hold the WGSL
 //! twin to the CPU one sample for sample (issue: fatigue spectra, item 6).
 
-use super::context::GpuContext;
+use super::context::{read_buffer, GpuContext};
 use super::error::GpuError;
-use super::layout::{Levels, SignalControl};
+use super::fatigue::{cells, gpu_levels, residue_points, stack_words};
+use super::layout::SignalControl;
 use super::shaders::{signal_source, SIGNAL_ENTRY_POINT};
 use crate::fatigue::histogram::CycleHistogram;
 use crate::fatigue::levels::Levels as CpuLevels;
@@ -31,8 +32,7 @@ pub fn count_signals(
     let (device, queue) = (&ctx.device, &ctx.queue);
     let length = signals.first().map_or(0, Vec::len);
     assert!(signals.iter().all(|s| s.len() == length), "signals of one length");
-    let l = levels.count() as usize;
-    let (stack_words, cells) = ((2 * l).div_ceil(4), l * (l - 1) / 2);
+    let (stack_words, cells) = (stack_words(levels.count()), cells(levels.count()));
     let n = signals.len();
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -97,16 +97,10 @@ pub fn count_signals(
         layout: &pipeline.get_bind_group_layout(0),
         entries: &entries,
     });
-    let (lo, inv_w) = levels.f32_constants();
     let mut first = 0;
     while first < length {
         let c = SignalControl {
-            levels: Levels {
-                lo,
-                inv_w,
-                count: levels.count(),
-                pad: 0,
-            },
+            levels: gpu_levels(levels),
             signals: n as u32,
             length: length as u32,
             first: first as u32,
@@ -130,15 +124,12 @@ pub fn count_signals(
     if let Some(e) = pollster::block_on(scope.pop()) {
         return Err(GpuError::Validation(e.to_string()));
     }
-    let levels_back: Vec<u32> = read(ctx, &sample_levels)?;
-    let state: Vec<[u32; 2]> = read(ctx, &state)?;
-    let stacks: Vec<u32> = read(ctx, &stacks)?;
-    let histogram: Vec<u32> = read(ctx, &histogram)?;
+    let read = |b| read_buffer::<u32>(device, queue, &ctx.events, b);
+    let (levels_back, state, stacks, histogram) =
+        (read(&sample_levels)?, read(&state)?, read(&stacks)?, read(&histogram)?);
     (0..n)
         .map(|s| {
-            let points: Vec<u8> = (0..state[s][0] as usize)
-                .map(|k| (stacks[s * stack_words + k / 4] >> (8 * (k % 4))) as u8)
-                .collect();
+            let points = residue_points(&stacks[s * stack_words..(s + 1) * stack_words], state[2 * s]);
             let residue = Rainflow::from_residue(&points).map_err(|e| GpuError::Residue {
                 instance: 0,
                 signal: format!("test signal {s}"),
@@ -155,38 +146,9 @@ pub fn count_signals(
                 cycles: SignalCycles {
                     levels: *levels,
                     hist,
-                    clamped: u64::from(state[s][1]),
+                    clamped: u64::from(state[2 * s + 1]),
                 },
             })
         })
         .collect()
-}
-
-/// The contents of `buffer` as `T`s, after all submitted work.
-fn read<T: bytemuck::Pod>(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<T>, GpuError> {
-    let (device, queue) = (&ctx.device, &ctx.queue);
-    let staging = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("read back"),
-        size: buffer.size(),
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let mut encoder = device.create_command_encoder(&Default::default());
-    encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, buffer.size());
-    queue.submit([encoder.finish()]);
-    staging.map_async(wgpu::MapMode::Read, .., |_| {});
-    device
-        .poll(wgpu::PollType::Wait {
-            submission_index: None,
-            timeout: None,
-        })
-        .map_err(|e| GpuError::DeviceLost(e.to_string()))?;
-    ctx.events.check()?;
-    let view = staging
-        .get_mapped_range(..)
-        .map_err(|e| GpuError::Readback(format!("{e:?}")))?;
-    let out = bytemuck::pod_collect_to_vec(&view);
-    drop(view);
-    staging.unmap();
-    Ok(out)
 }
