@@ -52,7 +52,7 @@ mod common;
 use common::{open_adapter, paper_instances};
 use drumdrive::backends::gpu::{GpuStudyRunner, Precision, Tuning};
 use drumdrive::model::initial::Start;
-use drumdrive::stats::instance::Window;
+use drumdrive::stats::window::Window;
 use drumdrive::study::inputs::InstanceInputs;
 use drumdrive::study::outcome::{run_instance, InstanceFate, Integration};
 use rayon::prelude::*;

@@ -12,7 +12,7 @@
 
 use drumdrive::output::parquet::TableWriter;
 use drumdrive::scenario::Scenario;
-use drumdrive::stats::instance::Window;
+use drumdrive::stats::window::Window;
 use drumdrive::study::engine::{run_study, Execution, Shard, StudyBackend};
 use drumdrive::study::outcome::Integration;
 use drumdrive::study::plan::StudyPlan;

@@ -4,13 +4,13 @@
 //! row and `run --study-instance` agree bit for bit.
 
 use crate::backends::cpu::{Integrator, RunError};
-use crate::fatigue::instance::{FatigueConfig, FatigueRecord, InstanceFatigue};
+use crate::fatigue::record::{FatigueConfig, FatigueRecord, InstanceFatigue};
 use crate::model::observe::observe;
 use crate::model::params::Params;
 use crate::model::real::Real;
 use crate::model::state::State;
 use crate::output::timeseries::TimeSeries;
-use crate::stats::instance::{InstanceStats, Window};
+use crate::stats::window::{InstanceStats, Window};
 
 /// What to integrate.
 pub struct Case<'a> {

@@ -8,7 +8,7 @@ use drumdrive::model::initial::{loaded, synchronous};
 use drumdrive::model::params::Params;
 use drumdrive::model::state::{Layout, QD, QM, QP, QR, QS};
 use drumdrive::run::{run_case, Case};
-use drumdrive::stats::instance::Window;
+use drumdrive::stats::window::Window;
 
 /// Mean stiffness, zero errors, no pulse.
 fn mean_no_error(model: MotorModel) -> Params<f64> {

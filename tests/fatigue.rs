@@ -3,13 +3,13 @@
 //! shaft damage against closed forms, and the `[fatigue]` scenario section.
 
 use drumdrive::fatigue::engagement::{Engagement, EngagementTracker, MeshTeeth};
+use drumdrive::fatigue::flanks::{StageTeeth, ToothGroup, ToothLoads};
 use drumdrive::fatigue::histogram::{Cell, CycleHistogram};
-use drumdrive::fatigue::instance::{check_extrapolation, life_h, FatigueConfig, InstanceFatigue, Signal};
 use drumdrive::fatigue::levels::Levels;
 use drumdrive::fatigue::rainflow::{Rainflow, RainflowCounter, ResidueError};
+use drumdrive::fatigue::record::{check_extrapolation, life_h, FatigueConfig, InstanceFatigue, Signal};
 use drumdrive::fatigue::sn::{goodman_amplitude, MinerRule, ShaftSn, SnCurve, ToothSn};
 use drumdrive::fatigue::spectra::{spectrum_rows, SpectrumKind};
-use drumdrive::fatigue::teeth::{StageTeeth, ToothGroup, ToothLoads};
 use drumdrive::model::initial::Start;
 use drumdrive::model::mesh::{MeshState, MAX_PAIRS};
 use drumdrive::model::observe::Observation;
@@ -17,7 +17,7 @@ use drumdrive::model::planetary::MAX_PLANETS;
 use drumdrive::sampling::philox::Stream;
 use drumdrive::scenario::fatigue::FatigueSection;
 use drumdrive::scenario::Scenario;
-use drumdrive::stats::instance::Window;
+use drumdrive::stats::window::Window;
 use std::collections::BTreeMap;
 use std::path::Path;
 

@@ -16,17 +16,17 @@ use drumdrive::backends::gpu::signal::count_signals;
 use drumdrive::backends::gpu::{
     list_adapters, AdapterChoice, GpuChunk, GpuContext, GpuError, GpuStudyRunner, Precision, Tuning,
 };
-use drumdrive::fatigue::instance::{FatigueConfig, ShaftsSn};
+use drumdrive::fatigue::flanks::ToothGroup;
 use drumdrive::fatigue::levels::Levels;
 use drumdrive::fatigue::rainflow::RainflowCounter;
+use drumdrive::fatigue::record::{FatigueConfig, ShaftsSn};
 use drumdrive::fatigue::sn::{MinerRule, ShaftSn, SnCurve, ToothSn, ISO6336_BENDING, ISO6336_CONTACT};
-use drumdrive::fatigue::teeth::ToothGroup;
 use drumdrive::model::design::{Design, MotorModel, PulseDesign, StiffnessModel, TorqueTable};
 use drumdrive::model::initial::{initial_state, Start};
 use drumdrive::model::teeth::ToothRecords;
-use drumdrive::output::spectra::SpectraTotals;
+use drumdrive::output::spectra_table::SpectraTotals;
 use drumdrive::run::{run_case, Case, Fate};
-use drumdrive::stats::instance::{StatRecord, Window};
+use drumdrive::stats::window::{StatRecord, Window};
 use drumdrive::study::inputs::InstanceInputs;
 use drumdrive::study::outcome::{instance_params, run_instance, InstanceFate, InstanceResult, Integration};
 use std::sync::OnceLock;
@@ -806,7 +806,7 @@ fn a_series_with_fatigue_on_the_gpu_matches_run_case() {
     let (gs, cs) = (gpu.spectra.as_ref().unwrap(), cpu.spectra.as_ref().unwrap());
     // The same engagements of the same teeth; peaks differ by f32 rounding only.
     for g in ToothGroup::ALL {
-        let count = |s: &drumdrive::fatigue::teeth::ToothSpectra| -> Vec<(String, u64)> {
+        let count = |s: &drumdrive::fatigue::flanks::ToothSpectra| -> Vec<(String, u64)> {
             s.per_tooth(g)
                 .map(|(id, cells)| (id.signal(), cells.iter().map(|c| c.halves).sum()))
                 .collect()

@@ -4,8 +4,8 @@
 use drumdrive::stats::beta::{inverse_regularized_beta, ln_beta, regularized_beta};
 use drumdrive::stats::binomial::{binomial_cdf, binomial_sf, clopper_pearson, quantile_interval};
 use drumdrive::stats::quantile::quantile_sorted;
+use drumdrive::stats::sample::compensated_sum;
 use drumdrive::stats::student_t::student_t_quantile;
-use drumdrive::stats::summary::compensated_sum;
 use drumdrive::stats::Summary;
 
 fn assert_rel(got: f64, want: f64, tol: f64, what: &str) {

@@ -341,7 +341,7 @@ t_to = 0.04
     use drumdrive::model::initial::initial_state;
     use drumdrive::run::{run_case, Case};
     use drumdrive::scenario::Scenario;
-    use drumdrive::stats::instance::Window;
+    use drumdrive::stats::window::Window;
     let s = Scenario::from_path(Path::new(&sc)).unwrap();
     let p = s.params();
     let w = Window::new(4000, 8000, p.dt);

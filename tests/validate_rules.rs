@@ -2,15 +2,15 @@
 //! at least 99 % within and none beyond 5×, stalls and near-breakdown instances on flags only;
 //! with fatigue, damage and total cycles.
 
+use drumdrive::fatigue::flanks::{StageTeeth, ToothSpectra};
 use drumdrive::fatigue::histogram::CycleHistogram;
-use drumdrive::fatigue::instance::{FatigueConfig, FatigueRecord, InstanceSpectra, ShaftDamage, Signal};
 use drumdrive::fatigue::levels::Levels;
 use drumdrive::fatigue::rainflow::SignalCycles;
-use drumdrive::fatigue::teeth::{StageTeeth, ToothSpectra};
-use drumdrive::output::spectra::SpectraTotals;
-use drumdrive::stats::instance::{Extreme, StatRecord};
+use drumdrive::fatigue::record::{FatigueConfig, FatigueRecord, InstanceSpectra, ShaftDamage, Signal};
+use drumdrive::output::spectra_table::SpectraTotals;
+use drumdrive::stats::window::{Extreme, StatRecord};
+use drumdrive::study::compare::{compare, f32_checks, fatigue_lines, Pair};
 use drumdrive::study::outcome::{InstanceFate, InstanceResult};
-use drumdrive::study::validate::{compare, f32_checks, fatigue_lines, Pair};
 
 fn record(peak: f64) -> StatRecord {
     let e = |v: f64| {

@@ -3,14 +3,14 @@
 use super::backend::Backend;
 use super::progress::steps_bar;
 use super::study;
-use crate::fatigue::instance::{FatigueConfig, FatigueRecord};
+use crate::fatigue::record::{FatigueConfig, FatigueRecord};
 use crate::model::initial::initial_state;
 use crate::output::parquet::{write_table, Column, Table};
-use crate::output::spectra::SpectraTotals;
+use crate::output::spectra_table::SpectraTotals;
 use crate::output::timeseries::TimeSeries;
 use crate::run::{default_window, run_case, Case, Fate, DEFAULT_MAX_COMPRESSION};
 use crate::scenario::Scenario;
-use crate::stats::instance::{Extreme, StatRecord, Window};
+use crate::stats::window::{Extreme, StatRecord, Window};
 use crate::study::outcome::integrate_instance;
 use crate::study::plan::StudyPlan;
 use crate::study::rows::{self, Row};

@@ -3,7 +3,7 @@
 
 use super::backend::Backend;
 use crate::output::parquet::{column_names, read_column, read_table, write_table, TableWriter};
-use crate::output::spectra::SpectraTotals;
+use crate::output::spectra_table::SpectraTotals;
 use crate::scenario::study::{Threshold, ThresholdOp};
 use crate::scenario::Scenario;
 use crate::study::engine::{run_study, Execution, Shard, StudyBackend};

@@ -6,5 +6,5 @@
 //! - [`timeseries`]: the columns of `timeseries.parquet`.
 
 pub mod parquet;
-pub mod spectra;
+pub mod spectra_table;
 pub mod timeseries;

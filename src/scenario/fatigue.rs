@@ -23,8 +23,8 @@
 //! ```
 
 use super::issues::Issues;
-use crate::fatigue::instance::{check_extrapolation, FatigueConfig, ShaftsSn};
 use crate::fatigue::levels::{Levels, MAX_LEVELS};
+use crate::fatigue::record::{check_extrapolation, FatigueConfig, ShaftsSn};
 use crate::fatigue::sn::{MinerRule, ShaftSn, SnCurve, ToothSn, ISO6336_BENDING, ISO6336_CONTACT};
 use crate::model::initial::Start;
 use serde::{Deserialize, Serialize};

@@ -1,8 +1,8 @@
 //! Statistics of simulation results: pure functions, deterministic (fixed summation order).
 //!
-//! - [`instance`]: per-instance accumulators over a window (peaks, drops, separations, stall);
+//! - [`window`]: per-instance accumulators over a window (peaks, drops, separations, stall);
 //! - [`quantile`]: Hyndman–Fan type-7 sample quantiles (numpy's default);
-//! - [`summary`]: [`Summary`] of a sample, with the Student-t interval for the mean;
+//! - [`sample`]: [`Summary`] of a sample, with the Student-t interval for the mean;
 //! - [`student_t`]: Student's t quantiles;
 //! - [`binomial`]: binomial tails, Clopper–Pearson intervals, order-statistic intervals for
 //!   quantiles;
@@ -11,9 +11,9 @@
 
 pub mod beta;
 pub mod binomial;
-pub mod instance;
 pub mod quantile;
+pub mod sample;
 pub mod student_t;
-pub mod summary;
+pub mod window;
 
-pub use summary::Summary;
+pub use sample::Summary;

@@ -12,7 +12,7 @@ use super::plan::{PlanError, StudyPlan};
 use super::rows::{table, Row};
 use crate::backends::gpu::GpuStudyRunner;
 use crate::output::parquet::Table;
-use crate::output::spectra::SpectraTotals;
+use crate::output::spectra_table::SpectraTotals;
 use rayon::prelude::*;
 
 /// The instances `i` with `i mod n = k` (0 ≤ k < n).

@@ -1,5 +1,6 @@
 //! Monte Carlo studies: per-instance inputs, integration, rows, summaries.
 
+pub mod compare;
 pub mod engine;
 pub mod inputs;
 pub mod outcome;
@@ -7,4 +8,3 @@ pub mod plan;
 pub mod provenance;
 pub mod rows;
 pub mod summary;
-pub mod validate;

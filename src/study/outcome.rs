@@ -3,12 +3,12 @@
 
 use super::inputs::InstanceInputs;
 use crate::backends::cpu::RunError;
-use crate::fatigue::instance::{FatigueConfig, FatigueRecord};
+use crate::fatigue::record::{FatigueConfig, FatigueRecord};
 use crate::model::initial::{initial_state, Start};
 use crate::model::params::Params;
 use crate::model::real::Real;
 use crate::run::{run_case, Case, Fate, RunOutput};
-use crate::stats::instance::{StatRecord, Window};
+use crate::stats::window::{StatRecord, Window};
 
 /// How an instance ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

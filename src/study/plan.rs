@@ -41,7 +41,7 @@ use crate::sampling::lhs::latin_uniform;
 use crate::sampling::{poisson, Distribution, Stream};
 use crate::scenario::study::{DistSpec, SamplingDesign, StudyErrors, StudyInclusions, StudySection};
 use crate::scenario::Scenario;
-use crate::stats::instance::Window;
+use crate::stats::window::Window;
 use std::f64::consts::{PI, SQRT_2};
 
 /// The draw of a stream that every value uses.

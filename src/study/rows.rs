@@ -2,10 +2,10 @@
 
 use super::inputs::InstanceInputs;
 use super::outcome::{InstanceFate, InstanceResult};
-use crate::fatigue::instance::{FatigueConfig, FatigueRecord, ShaftDamage, Signal};
-use crate::fatigue::teeth::{ToothGroup, WorstTooth};
+use crate::fatigue::flanks::{ToothGroup, WorstTooth};
+use crate::fatigue::record::{FatigueConfig, FatigueRecord, ShaftDamage, Signal};
 use crate::output::parquet::{Column, Table};
-use crate::stats::instance::{Extreme, StatRecord};
+use crate::stats::window::{Extreme, StatRecord};
 
 /// Statistic columns that are numbers (the summary describes each); in file order.
 pub const NUMERIC_STATISTICS: [&str; 21] = [

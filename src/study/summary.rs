@@ -8,7 +8,7 @@ use crate::output::parquet::{read_column, Column, OutputError, Table};
 use crate::scenario::study::{Threshold, ThresholdOp};
 use crate::stats::binomial::{clopper_pearson, quantile_interval};
 use crate::stats::quantile::quantile_sorted;
-use crate::stats::summary::Summary;
+use crate::stats::sample::Summary;
 use std::path::PathBuf;
 
 /// The rows of all parts, in instance order, read one column at a time.

@@ -2,7 +2,7 @@
 //! it builds on; issue: fatigue spectra, item 5): the control uniform from a
 //! [`FatigueConfig`], the initial per-instance buffers, the bound that keeps every u32
 //! histogram cell below 2³² between two read-backs, and the end of the window, which the
-//! host does exactly as [`InstanceFatigue::finish`](crate::fatigue::instance::InstanceFatigue)
+//! host does exactly as [`InstanceFatigue::finish`](crate::fatigue::record::InstanceFatigue)
 //! does: residues as half cycles (checked to be residues), waiting planet sun-flank peaks as
 //! half cycles, the worst flank per column, lives.
 //!
@@ -14,12 +14,12 @@
 
 use super::error::GpuError;
 use super::layout::*;
+use crate::fatigue::flanks::{StageTeeth, ToothDamage, ToothGroup, ToothSpectra};
 use crate::fatigue::histogram::CycleHistogram;
-use crate::fatigue::instance::{FatigueConfig, FatigueRecord, InstanceSpectra, ShaftDamage, Signal};
 use crate::fatigue::levels::Levels as CpuLevels;
 use crate::fatigue::rainflow::{Rainflow, SignalCycles};
+use crate::fatigue::record::{FatigueConfig, FatigueRecord, InstanceSpectra, ShaftDamage, Signal};
 use crate::fatigue::sn::{MinerRule, SnCurve as CpuSnCurve};
-use crate::fatigue::teeth::{StageTeeth, ToothDamage, ToothGroup, ToothSpectra};
 use crate::model::mesh::MAX_PAIRS;
 
 /// What fatigue counts in one chunk: the configuration, the stage's teeth and the window.

@@ -11,7 +11,7 @@ use crate::model::motor::{Motor, MotorLaw as CpuMotorLaw, SteadyLaw};
 use crate::model::params::Params;
 use crate::model::planetary::MAX_PLANETS;
 use crate::model::state::{Layout, State, OMEGA_C, PHI};
-use crate::stats::instance::{Extreme as CpuExtreme, StatRecord, Steady};
+use crate::stats::window::{Extreme as CpuExtreme, StatRecord, Steady};
 
 /// One instance packed for the GPU, with what its loops are bounded by.
 pub struct Packed<R: GpuReal> {

@@ -2,11 +2,11 @@
 //! item 4). Rainflow cycles of every mesh force and shaft torque, and tooth engagement
 //! spectra pooled per gear and flank (per tooth too in `run`), summed over instances.
 
+use crate::fatigue::flanks::ToothGroup;
 use crate::fatigue::histogram::Cell;
-use crate::fatigue::instance::{FatigueConfig, FatigueRecord, InstanceSpectra};
 use crate::fatigue::levels::Levels;
+use crate::fatigue::record::{FatigueConfig, FatigueRecord, InstanceSpectra};
 use crate::fatigue::spectra::{spectrum_rows, SpectrumKind};
-use crate::fatigue::teeth::ToothGroup;
 use crate::output::parquet::{Column, OutputError, ReadTable, Table};
 use std::collections::BTreeMap;
 

@@ -1,5 +1,5 @@
 //! One instance's fatigue accumulators, fed with every end-of-step state like
-//! [`crate::stats::instance::InstanceStats`] (issue: fatigue library, items 1–3).
+//! [`crate::stats::window::InstanceStats`] (issue: fatigue library, items 1–3).
 //!
 //! Rainflow counts take the states of the window, `n_from ..= n_to`. Engagement trackers take
 //! every state from the first on, so that an engagement that began before the window has its
@@ -7,17 +7,17 @@
 //! `n_from < n ≤ n_to` (it ended in `((n − 1)·dt, n·dt]`, within `(t_from, t_to]`).
 
 use super::engagement::{EngagementTracker, MeshTeeth};
+use super::flanks::{StageTeeth, ToothDamageRecord, ToothGroup, ToothLoads, ToothSpectra};
 use super::levels::Levels;
 use super::rainflow::{RainflowCounter, SignalCycles};
 use super::sn::{ShaftSn, ToothSn};
-use super::teeth::{StageTeeth, ToothDamageRecord, ToothGroup, ToothLoads, ToothSpectra};
 use crate::model::design::PlanetaryDesign;
 use crate::model::initial::Start;
 use crate::model::mesh::MeshState;
 use crate::model::observe::Observation;
 use crate::model::planetary::{Phasing, MAX_PLANETS};
 use crate::model::real::Real;
-use crate::stats::instance::Window;
+use crate::stats::window::Window;
 
 /// Seconds after a synchronous start within which the start transient rules out
 /// extrapolating lives.

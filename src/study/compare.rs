@@ -13,10 +13,10 @@
 
 use super::outcome::{InstanceFate, InstanceResult};
 use super::rows::TOOTH_DAMAGE_NAMES;
-use crate::fatigue::instance::FatigueRecord;
+use crate::fatigue::record::FatigueRecord;
 use crate::output::parquet::{Column, Table};
-use crate::output::spectra::SpectraTotals;
-use crate::stats::instance::StatRecord;
+use crate::output::spectra_table::SpectraTotals;
+use crate::stats::window::StatRecord;
 
 /// `|g − c| ≤ rel·|c| + floor`.
 #[derive(Debug, Clone, Copy, PartialEq)]
