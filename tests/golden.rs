@@ -285,6 +285,7 @@ fn files_in(dir: &Path) -> BTreeSet<String> {
     found
 }
 
+/// Adds the files under `dir` to `found`, each as `prefix` followed by its path below `dir`.
 fn collect_files(dir: &Path, prefix: &str, found: &mut BTreeSet<String>) {
     for entry in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
         let entry = entry.unwrap();
