@@ -39,15 +39,17 @@ mod common;
 
 use common::{open_adapter, paper_instances};
 use drumdrive::backends::gpu::budget::LoopBounds;
-use drumdrive::backends::gpu::{GpuChunk, GpuStudyRunner, Precision, Tuning};
+use drumdrive::backends::gpu::{GpuStudyRunner, Precision, Tuning};
+use drumdrive::integration::Batch;
 use drumdrive::fatigue::flanks::ToothGroup;
 use drumdrive::fatigue::levels::Levels;
 use drumdrive::fatigue::record::{FatigueConfig, InstanceSpectra, ShaftsSn};
 use drumdrive::fatigue::sn::{MinerRule, ShaftSn, SnCurve, ToothSn, ISO6336_BENDING, ISO6336_CONTACT};
 use drumdrive::model::initial::Start;
 use drumdrive::stats::window::Window;
-use drumdrive::study::inputs::InstanceInputs;
-use drumdrive::study::outcome::{run_instance, InstanceFate, InstanceResult, Integration};
+use drumdrive::integration::InstanceInputs;
+use drumdrive::backends::cpu::run::integrate_instance;
+use drumdrive::integration::{Fate, InstanceResult, Integration};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -143,10 +145,10 @@ fn check(backend: &str, without: &[InstanceResult], with: &[InstanceResult]) {
     for (k, (a, b)) in without.iter().zip(with).enumerate() {
         assert_eq!(
             a.fate,
-            InstanceFate::Completed,
+            Fate::Completed,
             "{backend}: instance {k} without fatigue"
         );
-        assert_eq!(b.fate, InstanceFate::Completed, "{backend}: instance {k} with fatigue");
+        assert_eq!(b.fate, Fate::Completed, "{backend}: instance {k} with fatigue");
         // Debug text compares NaN statistics as equal.
         assert_eq!(
             format!("{:?}", a.stats),
@@ -172,7 +174,7 @@ fn cpu_counts(with: &[InstanceResult]) -> Counts {
 }
 
 /// The counts of a GPU chunk with fatigue (spectra summed per group on the device).
-fn gpu_counts(chunk: &GpuChunk) -> Counts {
+fn gpu_counts(chunk: &Batch) -> Counts {
     let mut counts = Counts::default();
     for p in &chunk.spectra {
         counts.add(p.instances, &p.spectra);
@@ -291,7 +293,7 @@ fn main() {
     // CPU, rayon over all instances.
     let cpu_run = |inputs: &[InstanceInputs], fatigue: bool| -> Vec<InstanceResult> {
         let h = how(fatigue);
-        inputs.par_iter().map(|i| run_instance::<f64>(i, &h).unwrap()).collect()
+        inputs.par_iter().map(|i| integrate_instance::<f64>(i, &h, None).map(|(r, _)| r).unwrap()).collect()
     };
     let (t0, t1, without, with) = pair(cpu_repeats, |f| cpu_run(&inputs, f));
     check("CPU", &without, &with);
@@ -304,7 +306,7 @@ fn main() {
     let (t0, t1, without, with) = pair(cpu_repeats, |fatigue| {
         let h = how(fatigue);
         few.iter()
-            .map(|i| run_instance::<f64>(i, &h).unwrap())
+            .map(|i| integrate_instance::<f64>(i, &h, None).map(|(r, _)| r).unwrap())
             .collect::<Vec<_>>()
     });
     check("CPU 1 thread", &without, &with);

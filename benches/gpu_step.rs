@@ -53,8 +53,9 @@ use common::{open_adapter, paper_instances};
 use drumdrive::backends::gpu::{GpuStudyRunner, Precision, Tuning};
 use drumdrive::model::initial::Start;
 use drumdrive::stats::window::Window;
-use drumdrive::study::inputs::InstanceInputs;
-use drumdrive::study::outcome::{run_instance, InstanceFate, Integration};
+use drumdrive::integration::InstanceInputs;
+use drumdrive::backends::cpu::run::integrate_instance;
+use drumdrive::integration::{Fate, Integration};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -63,12 +64,12 @@ const FLOPS_PER_STEP: f64 = 4.0 * 1026.28 + 393.0 + 22.0;
 
 /// Instance-steps per second of `run` over `inputs`, after checking that every instance
 /// completed.
-fn rate(inputs: &[InstanceInputs], steps: i64, run: impl FnOnce() -> Vec<InstanceFate>) -> f64 {
+fn rate(inputs: &[InstanceInputs], steps: i64, run: impl FnOnce() -> Vec<Fate>) -> f64 {
     let start = Instant::now();
     let fates = run();
     let seconds = start.elapsed().as_secs_f64();
     assert!(
-        fates.iter().all(|f| *f == InstanceFate::Completed),
+        fates.iter().all(|f| *f == Fate::Completed),
         "an instance did not complete"
     );
     inputs.len() as f64 * steps as f64 / seconds
@@ -122,7 +123,7 @@ fn main() {
         let cpu = rate(&inputs, steps, || {
             inputs
                 .par_iter()
-                .map(|i| run_instance::<f64>(i, &how).unwrap().fate)
+                .map(|i| integrate_instance::<f64>(i, &how, None).map(|(r, _)| r).unwrap().fate)
                 .collect()
         });
         println!("| {count} | CPU f64 (rayon) | {cpu:.0} | — |");

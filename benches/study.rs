@@ -13,8 +13,10 @@
 use drumdrive::output::parquet::TableWriter;
 use drumdrive::scenario::Scenario;
 use drumdrive::stats::window::Window;
-use drumdrive::study::engine::{run_study, Execution, Shard, StudyBackend};
-use drumdrive::study::outcome::Integration;
+use drumdrive::backends::cpu::CpuBackend;
+use drumdrive::study::engine::{run_study, Execution};
+use drumdrive::study::shard::Shard;
+use drumdrive::integration::Integration;
 use drumdrive::study::plan::StudyPlan;
 use std::path::Path;
 use std::process::Command;
@@ -52,7 +54,7 @@ fn run(instances: u64, steps: u64, threads: usize, dir: &Path) -> f64 {
         &plan,
         &how,
         &exec,
-        &StudyBackend::Cpu,
+        &CpuBackend,
         &mut |t| Ok(writer.write(t)?),
         &mut |_| {},
     )

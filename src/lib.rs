@@ -7,8 +7,10 @@
 pub mod backends;
 pub mod cli;
 pub mod fatigue;
+pub mod integration;
 pub mod model;
 pub mod output;
+pub mod provenance;
 pub mod run;
 pub mod sampling;
 pub mod scenario;

@@ -1,112 +1,203 @@
-//! One instance end to end on the CPU reference: integrate from an initial state, optionally
-//! record the time series every `record_every` steps, accumulate the statistics, and stop at
-//! divergence. `drumdrive run` and every study instance go through [`run_case`], so a study
-//! row and `run --study-instance` agree bit for bit.
+//! A single run into a directory: `drumdrive run SCENARIO` (the scenario's own case) and
+//! `drumdrive run SCENARIO --study-instance K` (instance K of its study, exactly as the study
+//! integrates it), on any [`Backend`]. Writes `DIR/timeseries.parquet`, with `[fatigue]`
+//! `DIR/spectra.parquet` (per-tooth rows), and for a study instance `DIR/run_stats.parquet`
+//! (its study row). Nothing is written when the integration diverges or fails.
 
-use crate::backends::cpu::{Integrator, RunError};
-use crate::fatigue::record::{FatigueConfig, FatigueRecord, InstanceFatigue};
-use crate::model::observe::observe;
-use crate::model::params::Params;
-use crate::model::real::Real;
-use crate::model::state::State;
+use crate::backends::{Backend, BackendError};
+use crate::fatigue::record::{FatigueConfig, FatigueRecord};
+use crate::integration::{Fate, InstanceResult, SeriesCase, SeriesOutput};
+use crate::model::initial::{initial_state, NoSteadyState};
+use crate::output::parquet::{refuse_any_existing, write_table, Column, OutputError, Table};
+use crate::output::spectra_table::SpectraTotals;
 use crate::output::timeseries::TimeSeries;
-use crate::stats::window::{InstanceStats, Window};
+use crate::provenance::{ComputedBy, Provenance};
+use crate::scenario::Scenario;
+use crate::stats::window::Window;
+use crate::study::plan::{PlanError, StudyPlan};
+use crate::study::rows::{self, Row};
+use std::path::{Path, PathBuf};
 
-/// What to integrate.
-pub struct Case<'a> {
-    pub params: &'a Params<f64>,
-    pub initial: State<f64>,
-    /// Steps to integrate (the last state is at `steps·dt`).
-    pub steps: u64,
-    /// Record every `k`-th state (row 0 is the initial state); `None`: no time series.
-    pub record_every: Option<u64>,
+/// Why a run wrote nothing.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Initial(#[from] NoSteadyState),
+    #[error("{0}")]
+    Backend(#[from] BackendError),
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+    #[error("the integration diverged at t = {t:.6} s (step {step}); nothing written")]
+    Diverged { t: f64, step: i64 },
+    #[error("--study-instance {k}: the study has instances 0…{last}")]
+    NoSuchInstance { k: u64, last: u64 },
+    #[error("cannot create {}: {source}", .path.display())]
+    CreateDir { path: PathBuf, source: std::io::Error },
+}
+
+/// What a run wrote and found.
+#[derive(Debug, Clone)]
+pub struct RunReport {
+    /// `DIR/timeseries.parquet`; `None` for a study instance that was not integrated.
+    pub timeseries: Option<PathBuf>,
+    /// The integration, when there was one.
+    pub output: Option<SeriesOutput>,
+    /// The statistics window.
     pub window: Window,
-    /// A compression magnitude beyond this (m) at a step end counts as divergence.
-    pub max_compression: f64,
-    /// Rainflow, tooth spectra and damage over their own window, when asked.
-    pub fatigue: Option<(&'a FatigueConfig, Window)>,
+    /// `DIR/spectra.parquet`, with fatigue.
+    pub spectra: Option<PathBuf>,
+    /// `DIR/run_stats.parquet` and the instance's row, for a study instance.
+    pub study_row: Option<(PathBuf, Row)>,
 }
 
-/// How the integration ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Fate {
-    /// All steps integrated.
-    Completed,
-    /// A non-finite state, or a compression beyond the bound, at the end of this step.
-    Diverged { step: i64 },
-}
-
-/// A finished integration.
-pub struct RunOutput {
-    pub fate: Fate,
-    /// Recorded rows up to the end (or the divergence); empty without recording.
-    pub series: TimeSeries,
-    pub stats: InstanceStats,
-    /// Fatigue results of a completed integration that asked for them.
-    pub fatigue: Option<FatigueRecord>,
+/// `drumdrive run`: the case of `scenario` on `backend` into `out`. Without a study window
+/// the statistics window starts at the first pulse ([`SeriesCase::default_window`]) and
+/// fatigue covers the whole run ([`SeriesCase::whole_run_fatigue`]).
+pub fn run_scenario(
+    scenario: &Scenario,
+    out: &Path,
+    force: bool,
+    backend: &dyn Backend,
+    progress: &mut dyn FnMut(u64),
+) -> Result<RunReport, RunError> {
+    let params = scenario.params();
+    let steps = scenario.steps();
+    let fatigue = scenario
+        .fatigue()
+        .map(|f| f.config().expect("validated with the scenario"));
+    let target = out.join("timeseries.parquet");
+    refuse_any_existing(&[&target, &out.join("spectra.parquet")], force)?;
+    let case = SeriesCase {
+        initial: initial_state(&params, scenario.run().start)?,
+        window: SeriesCase::default_window(&params, steps),
+        steps,
+        record_every: Some(scenario.run().record_every),
+        max_compression: DEFAULT_MAX_COMPRESSION,
+        fatigue: fatigue.map(|c| (c, SeriesCase::whole_run_fatigue(steps, params.dt))),
+        params,
+    };
+    let output = backend.integrate_series(&case, progress)?;
+    if let Fate::Diverged { step } = output.fate {
+        return Err(RunError::Diverged {
+            t: step as f64 * case.params.dt,
+            step,
+        });
+    }
+    let prov = Provenance::of_run(scenario, ComputedBy::of(backend));
+    create_dir(out)?;
+    write_series(out, &case, output, &prov.metadata(""), force)
 }
 
 /// Divergence bound of a plain run, m: 1 mm of compression (the study's default).
 pub const DEFAULT_MAX_COMPRESSION: f64 = 1e-3;
 
-/// The statistics window of a plain run: from the first pulse's start (its steady reference
-/// is the 0.1 s before it) to the end; without pulses, the whole run.
-pub fn default_window(p: &Params<f64>, steps: u64) -> Window {
-    let first = p.load.pulses.iter().map(|q| q.start.step).min().unwrap_or(0);
-    Window::new(first.clamp(0, steps as i64), steps as i64, p.dt)
+/// `drumdrive run SCENARIO --study-instance K`: instance `k` of the study of `scenario`
+/// exactly (same inputs, errors, inclusions): its time series (up to a divergence too) and
+/// its study row. An instance without the steady state it needs is not integrated: only its
+/// row is written.
+pub fn replay_instance(
+    scenario: &Scenario,
+    k: u64,
+    out: &Path,
+    force: bool,
+    backend: &dyn Backend,
+) -> Result<RunReport, RunError> {
+    let plan = StudyPlan::new(scenario)?;
+    if k >= plan.instances() {
+        return Err(RunError::NoSuchInstance {
+            k,
+            last: plan.instances() - 1,
+        });
+    }
+    let how = plan.integration();
+    let inputs = plan.inputs(k)?;
+    let stats_path = out.join("run_stats.parquet");
+    refuse_any_existing(
+        &[&out.join("timeseries.parquet"), &stats_path, &out.join("spectra.parquet")],
+        force,
+    )?;
+    let params = how.params(&inputs);
+    let (result, case, output) = if how.lacks_steady_state(&params) {
+        (InstanceResult::no_steady_state(&params, &how), None, None)
+    } else {
+        let case = how.case(params, Some(scenario.run().record_every));
+        let output = backend.integrate_series(&case, &mut |_| {})?;
+        (InstanceResult::of_series(&case.params, &how, &output), Some(case), Some(output))
+    };
+    let prov = Provenance::of_study(scenario, ComputedBy::of(backend));
+    let meta = prov.metadata(&format!("instance {k}"));
+    create_dir(out)?;
+    let mut report = RunReport {
+        timeseries: None,
+        window: how.window,
+        spectra: None,
+        study_row: None,
+        output: None,
+    };
+    if let (Some(case), Some(output)) = (case, output) {
+        report = write_series(out, &case, output, &meta, force)?;
+    }
+    let row = Row { inputs, result };
+    let table = rows::table(std::slice::from_ref(&row), plan.scalar_columns(), how.fatigue.as_ref());
+    write_table(&stats_path, table, &meta, force)?;
+    report.study_row = Some((stats_path, row));
+    Ok(report)
 }
 
-/// Integrates `case` in precision `T`; `progress` is called with the steps done so far every
-/// few thousand steps. A table motor driven outside its table is an error (MODEL.md §9).
-pub fn run_case<T: Real>(case: &Case, progress: &mut dyn FnMut(u64)) -> Result<RunOutput, RunError> {
-    let p: Params<T> = case.params.cast();
-    let mut it = Integrator::new(&p, case.initial.cast());
-    let mut series = TimeSeries::new(p.planets, p.motor.has_currents);
-    let mut stats = InstanceStats::new(case.window, p.planets, p.motor.sk);
-    let planets = p.planets;
-    let mut fatigue = case
-        .fatigue
-        .map(|(config, w)| InstanceFatigue::new(config, &p.design.planetary, w));
-    let diverged = |step, series, stats| RunOutput {
-        fate: Fate::Diverged { step },
-        series,
-        stats,
-        fatigue: None,
-    };
-    for k in 0..=case.steps {
-        if k > 0 {
-            match it.step() {
-                Ok(()) => {}
-                Err(RunError::NonFinite { step, .. }) => return Ok(diverged(step, series, stats)),
-                Err(e) => return Err(e),
-            }
-        }
-        let e = it.eval();
-        let meshes = e.sp[..planets].iter().chain(&e.pr[..planets]);
-        if meshes
-            .map(|m| m.compression.f64().abs())
-            .any(|d| !(d <= case.max_compression))
-        {
-            return Ok(diverged(k as i64, series, stats));
-        }
-        let o = observe(&p, e, it.time());
-        stats.record(k as i64, &o, &e.sp[..planets], &e.pr[..planets]);
-        if let Some(f) = fatigue.as_mut() {
-            f.record(k as i64, &o, &e.sp[..planets], &e.pr[..planets]);
-        }
-        if case.record_every.is_some_and(|r| k % r == 0) {
-            series.push(&o);
-        }
-        if k % 4096 == 0 {
-            progress(k);
-        }
-    }
-    progress(case.steps);
-    let fatigue = fatigue.map(|f| f.finish(p.dt));
-    Ok(RunOutput {
-        fate: Fate::Completed,
-        series,
-        stats,
-        fatigue,
+fn create_dir(out: &Path) -> Result<(), RunError> {
+    std::fs::create_dir_all(out).map_err(|source| RunError::CreateDir {
+        path: out.to_path_buf(),
+        source,
     })
+}
+
+/// Writes the time series of `case` and, when it has fatigue results, its spectra.
+fn write_series(
+    out: &Path,
+    case: &SeriesCase,
+    output: SeriesOutput,
+    meta: &[(String, String)],
+    force: bool,
+) -> Result<RunReport, RunError> {
+    let timeseries = out.join("timeseries.parquet");
+    write_table(&timeseries, series_table(&output.series), meta, force)?;
+    let spectra = match (case.fatigue, &output.fatigue) {
+        (Some((config, _)), Some(record)) => Some(write_spectra(out, config, record, meta, force)?),
+        _ => None,
+    };
+    Ok(RunReport {
+        timeseries: Some(timeseries),
+        window: case.window,
+        output: Some(output),
+        spectra,
+        study_row: None,
+    })
+}
+
+/// `DIR/spectra.parquet` of one instance, with per-tooth rows.
+fn write_spectra(
+    out: &Path,
+    config: FatigueConfig,
+    record: &FatigueRecord,
+    meta: &[(String, String)],
+    force: bool,
+) -> Result<PathBuf, RunError> {
+    let mut totals = SpectraTotals::new(config, record.window_s, true);
+    totals.add(record);
+    let mut meta = meta.to_vec();
+    meta.extend(totals.metadata());
+    let path = out.join("spectra.parquet");
+    write_table(&path, totals.table(), &meta, force)?;
+    Ok(path)
+}
+
+/// The columns of `timeseries.parquet`.
+fn series_table(series: &TimeSeries) -> Table {
+    let mut t = Table::new();
+    for (name, data) in series.columns() {
+        t.push(name, Column::F64(data.to_vec()));
+    }
+    t
 }

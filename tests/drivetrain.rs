@@ -7,7 +7,8 @@ use drumdrive::model::design::{MotorModel, StiffnessModel};
 use drumdrive::model::initial::{loaded, synchronous};
 use drumdrive::model::params::Params;
 use drumdrive::model::state::{Layout, QD, QM, QP, QR, QS};
-use drumdrive::run::{run_case, Case};
+use drumdrive::backends::cpu::run::integrate_series;
+use drumdrive::integration::SeriesCase;
 use drumdrive::stats::window::Window;
 
 /// Mean stiffness, zero errors, no pulse.
@@ -94,9 +95,9 @@ fn contact_loss_with_an_error_larger_than_the_static_compression() {
             }
         }
     }
-    let out = run_case::<f64>(
-        &Case {
-            params: &p,
+    let out = integrate_series::<f64>(
+        &SeriesCase {
+            params: p.clone(),
             initial: loaded(&p).unwrap(),
             steps,
             record_every: Some(100),
@@ -117,9 +118,9 @@ fn no_separations_under_load_with_small_errors() {
     let mut d = common::baseline_design();
     d.load.pulse.clear();
     let p = common::params(&d, 5e-6);
-    let out = run_case::<f64>(
-        &Case {
-            params: &p,
+    let out = integrate_series::<f64>(
+        &SeriesCase {
+            params: p.clone(),
             initial: loaded(&p).unwrap(),
             steps: 20_000,
             record_every: Some(1000),
@@ -142,9 +143,9 @@ fn a_base_load_above_breakdown_stalls_the_motor() {
     let p = common::params(&d, 5e-6);
     assert!(p.steady_motor_speed.is_none(), "no steady state above breakdown");
     let steps = 100_000;
-    let out = run_case::<f64>(
-        &Case {
-            params: &p,
+    let out = integrate_series::<f64>(
+        &SeriesCase {
+            params: p.clone(),
             initial: synchronous(&p),
             steps,
             record_every: Some(1000),
@@ -171,9 +172,9 @@ fn a_base_load_above_breakdown_stalls_the_motor() {
     );
     // At the base load of the paper the motor does not stall.
     let p = common::params(&common::baseline_design(), 5e-6);
-    let out = run_case::<f64>(
-        &Case {
-            params: &p,
+    let out = integrate_series::<f64>(
+        &SeriesCase {
+            params: p.clone(),
             initial: synchronous(&p),
             steps: 40_000,
             record_every: Some(1000),

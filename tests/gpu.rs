@@ -14,7 +14,7 @@ use drumdrive::backends::gpu::shaders::{
 };
 use drumdrive::backends::gpu::signal::count_signals;
 use drumdrive::backends::gpu::{
-    list_adapters, AdapterChoice, GpuChunk, GpuContext, GpuError, GpuStudyRunner, Precision, Tuning,
+    list_adapters, AdapterChoice, GpuContext, GpuError, GpuStudyRunner, Precision, Tuning,
 };
 use drumdrive::fatigue::flanks::ToothGroup;
 use drumdrive::fatigue::levels::Levels;
@@ -25,10 +25,9 @@ use drumdrive::model::design::{Design, MotorModel, PulseDesign, StiffnessModel, 
 use drumdrive::model::initial::{initial_state, Start};
 use drumdrive::model::teeth::ToothRecords;
 use drumdrive::output::spectra_table::SpectraTotals;
-use drumdrive::run::{run_case, Case, Fate};
+use drumdrive::backends::cpu::run::{integrate_instance, integrate_series};
+use drumdrive::integration::{Batch, Fate, InstanceInputs, InstanceResult, Integration, SeriesCase};
 use drumdrive::stats::window::{StatRecord, Window};
-use drumdrive::study::inputs::InstanceInputs;
-use drumdrive::study::outcome::{instance_params, run_instance, InstanceFate, InstanceResult, Integration};
 use std::sync::OnceLock;
 
 const DT: f64 = 5e-6;
@@ -269,7 +268,7 @@ fn integration(steps: i64, n_from: i64, start: Start, max_compression: f64) -> I
 }
 
 fn cpu(inputs: &[InstanceInputs], how: &Integration) -> Vec<InstanceResult> {
-    inputs.iter().map(|i| run_instance::<f64>(i, how).unwrap()).collect()
+    inputs.iter().map(|i| integrate_instance::<f64>(i, how, None).map(|(r, _)| r).unwrap()).collect()
 }
 
 // ---------------------------------------------------------------------------------------
@@ -394,10 +393,10 @@ fn series_matches_the_cpu_reference() {
     let Some(gpu) = gpu() else { return };
     let input = &instances()[0];
     let how = integration(600, 300, Start::Loaded, 1e-3);
-    let p = instance_params(input, &how);
+    let p = &how.params(input);
     let initial = initial_state(&p, Start::Loaded).unwrap();
-    let case = Case {
-        params: &p,
+    let case = SeriesCase {
+        params: p.clone(),
         initial,
         steps: 600,
         record_every: Some(100),
@@ -405,28 +404,30 @@ fn series_matches_the_cpu_reference() {
         max_compression: 1e-3,
         fatigue: None,
     };
-    let cpu = run_case::<f64>(&case, &mut |_| {}).unwrap();
-    let out = gpu
-        .f32
-        .run_series(&p, &initial, 600, 100, how.window, 1e-3, None)
-        .unwrap();
+    let cpu = integrate_series::<f64>(&case, &mut |_| {}).unwrap();
+    let out = gpu.f32.run_series(&case).unwrap();
     assert_eq!(out.fate, Fate::Completed);
-    assert_eq!(out.rows.len(), cpu.series.len());
-    let t = cpu.series.column("t_s").unwrap();
-    let speed = cpu.series.column("motor_speed_rad_s").unwrap();
-    let force = cpu.series.column("mesh_force_sp_1_n").unwrap();
-    let amp = cpu.series.column("stator_current_amp_a").unwrap();
-    for (k, row) in out.rows.iter().enumerate() {
-        assert_eq!(row.t, t[k]);
-        assert!((row.motor_speed - speed[k]).abs() <= 1e-4 * speed[k], "row {k}: speed");
+    assert_eq!(out.series.len(), cpu.series.len());
+    let column = |s: &drumdrive::output::timeseries::TimeSeries, name: &str| s.column(name).unwrap().to_vec();
+    let t = column(&cpu.series, "t_s");
+    let speed = column(&cpu.series, "motor_speed_rad_s");
+    let force = column(&cpu.series, "mesh_force_sp_1_n");
+    let amp = column(&cpu.series, "stator_current_amp_a");
+    let (g_t, g_speed) = (column(&out.series, "t_s"), column(&out.series, "motor_speed_rad_s"));
+    let (g_force, g_amp) = (
+        column(&out.series, "mesh_force_sp_1_n"),
+        column(&out.series, "stator_current_amp_a"),
+    );
+    for k in 0..t.len() {
+        assert_eq!(g_t[k], t[k]);
+        assert!((g_speed[k] - speed[k]).abs() <= 1e-4 * speed[k], "row {k}: speed");
         assert!(
-            (row.sp[0] - force[k]).abs() <= 1e-2 * force[k] + 100.0,
+            (g_force[k] - force[k]).abs() <= 1e-2 * force[k] + 100.0,
             "row {k}: force"
         );
-        let c = row.currents.unwrap();
-        assert!((c.amp - amp[k]).abs() <= 5e-3 * amp[k] + 0.1, "row {k}: current");
+        assert!((g_amp[k] - amp[k]).abs() <= 5e-3 * amp[k] + 0.1, "row {k}: current");
     }
-    let (g, c) = (out.stats, cpu.stats.finish());
+    let (g, c) = (out.stats, cpu.stats);
     assert!((g.peak_sp.unwrap().value - c.peak_sp.unwrap().value).abs() <= 1e-2 * c.peak_sp.unwrap().value + 100.0);
 }
 
@@ -470,7 +471,7 @@ fn results_are_bitwise_identical_for_any_chunk_and_steps_per_dispatch() {
         "chunk 64 × 100 vs chunk 24 × 37"
     );
     assert_eq!(first, a.run_chunk(&inputs, &how).unwrap().results, "repeat run");
-    assert!(first.iter().all(|r| r.fate == InstanceFate::Completed));
+    assert!(first.iter().all(|r| r.fate == Fate::Completed));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -537,13 +538,13 @@ fn divergence_is_reported_at_the_cpu_step() {
         let got = runner.run_chunk(loaded, &how).unwrap().results;
         assert!(got
             .iter()
-            .all(|r| r.fate == InstanceFate::Diverged { step: 0 } && r.stats.is_none()));
+            .all(|r| r.fate == Fate::Diverged { step: 0 } && r.stats.is_none()));
     }
     // From the synchronous start the compressions grow from zero: a bound between the CPU's
     // largest compressions at two consecutive states is crossed at the later one.
     let input = &instances()[0];
     let sync = integration(500, 100, Start::Synchronous, 1e-3);
-    let p = instance_params(input, &sync);
+    let p = &sync.params(input);
     let mut it = Integrator::new(&p, initial_state(&p, Start::Synchronous).unwrap());
     let largest = |it: &Integrator<f64>| {
         let e = it.eval();
@@ -568,8 +569,8 @@ fn divergence_is_reported_at_the_cpu_step() {
         max_compression: bound,
         ..sync
     };
-    let expected = run_instance::<f64>(input, &how).unwrap().fate;
-    assert!(matches!(expected, InstanceFate::Diverged { .. }));
+    let expected = integrate_instance::<f64>(input, &how, None).map(|(r, _)| r).unwrap().fate;
+    assert!(matches!(expected, Fate::Diverged { .. }));
     for runner in runners.iter().flatten() {
         let got = runner.run_chunk(std::slice::from_ref(input), &how).unwrap().results;
         assert_eq!(got[0].fate, expected, "{:?}", runner.precision());
@@ -676,7 +677,7 @@ fn a_stored_f32_signal_counts_identically_on_the_gpu_and_its_cpu_twin() {
 }
 
 /// Spectra summed over a chunk's groups.
-fn totals(config: FatigueConfig, window_s: f64, chunk: &GpuChunk) -> SpectraTotals {
+fn totals(config: FatigueConfig, window_s: f64, chunk: &Batch) -> SpectraTotals {
     let mut t = SpectraTotals::new(config, window_s, false);
     chunk.spectra.iter().for_each(|p| t.add_pooled(p.instances, &p.spectra));
     t
@@ -684,7 +685,7 @@ fn totals(config: FatigueConfig, window_s: f64, chunk: &GpuChunk) -> SpectraTota
 
 /// Compares the damages of every instance (relative `rel`) and every signal's total cycles
 /// (relative `cycles_rel`) of a GPU chunk with the CPU reference.
-fn compare_fatigue(gpu: &GpuChunk, cpu: &[InstanceResult], how: &Integration, rel: f64, cycles_rel: f64) {
+fn compare_fatigue(gpu: &Batch, cpu: &[InstanceResult], how: &Integration, rel: f64, cycles_rel: f64) {
     let config = how.fatigue.unwrap();
     let window_s = (how.window.n_to - how.window.n_from) as f64 * how.dt;
     for (k, (g, c)) in gpu.results.iter().zip(cpu).enumerate() {
@@ -758,7 +759,7 @@ fn fatigue_counts_are_bitwise_identical_for_any_chunk_and_steps_per_dispatch() {
     let mut how = integration(400, 200, Start::Loaded, 1e-3);
     how.fatigue = Some(fatigue_config());
     let window_s = 200.0 * DT;
-    let runs: Vec<GpuChunk> = [(64, 100), (24, 37), (64, 1)]
+    let runs: Vec<Batch> = [(64, 100), (24, 37), (64, 1)]
         .into_iter()
         .map(|(chunk, steps)| {
             let tuned = gpu.f32.with_tuning(Tuning {
@@ -784,24 +785,21 @@ fn a_series_with_fatigue_on_the_gpu_matches_run_case() {
     let Some(gpu) = gpu() else { return };
     let mut d = common::baseline_design();
     d.load.pulse = vec![pulse(1000.0, 500.0, 0.0, 1.0)];
-    let p = instance_params(&inputs(0, d), &integration(3000, 1000, Start::Loaded, 1e-3));
+    let p = integration(3000, 1000, Start::Loaded, 1e-3).params(&inputs(0, d));
     let initial = initial_state(&p, Start::Loaded).unwrap();
     let config = fatigue_config();
     let window = Window::new(1000, 3000, DT);
-    let case = Case {
-        params: &p,
+    let case = SeriesCase {
+        params: p.clone(),
         initial,
         steps: 3000,
         record_every: None,
         window,
         max_compression: 1e-3,
-        fatigue: Some((&config, Window::new(1, 3000, DT))),
+        fatigue: Some((config, Window::new(1, 3000, DT))),
     };
-    let cpu = run_case::<f64>(&case, &mut |_| {}).unwrap().fatigue.unwrap();
-    let got = gpu
-        .f32
-        .run_series(&p, &initial, 3000, 0, window, 1e-3, Some(&config))
-        .unwrap();
+    let cpu = integrate_series::<f64>(&case, &mut |_| {}).unwrap().fatigue.unwrap();
+    let got = gpu.f32.run_series(&case).unwrap();
     let gpu = got.fatigue.unwrap();
     let (gs, cs) = (gpu.spectra.as_ref().unwrap(), cpu.spectra.as_ref().unwrap());
     // The same engagements of the same teeth; peaks differ by f32 rounding only.
@@ -850,8 +848,8 @@ fn a_diverged_instance_adds_nothing_to_the_gpu_spectra() {
     let mut how = integration(6000, 200, Start::Loaded, 45e-6);
     how.fatigue = Some(fatigue_config());
     let got = gpu.f32.run_chunk(&all, &how).unwrap();
-    assert!(matches!(got.results[1].fate, InstanceFate::Diverged { step } if step > 300));
-    let fates: Vec<bool> = got.results.iter().map(|r| r.fate == InstanceFate::Completed).collect();
+    assert!(matches!(got.results[1].fate, Fate::Diverged { step } if step > 300));
+    let fates: Vec<bool> = got.results.iter().map(|r| r.fate == Fate::Completed).collect();
     assert_eq!(fates, [true, false, true, true]);
     assert!(got.results[1].fatigue.is_none());
     let survivors: Vec<InstanceInputs> = [0, 2, 3].map(|k| all[k].clone()).to_vec();

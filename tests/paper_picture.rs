@@ -2,12 +2,13 @@
 //! that hold with the baseline parameters, each with the number that shows it.
 
 use drumdrive::model::initial::initial_state;
-use drumdrive::run::{default_window, run_case, Case, RunOutput};
+use drumdrive::backends::cpu::run::integrate_series;
+use drumdrive::integration::{SeriesCase, SeriesOutput};
 use drumdrive::scenario::Scenario;
 use std::path::Path;
 
 struct Run {
-    out: RunOutput,
+    out: SeriesOutput,
     dt: f64,
 }
 
@@ -16,17 +17,17 @@ impl Run {
         let s = Scenario::from_path(Path::new(&format!("scenarios/{name}.toml"))).unwrap();
         let p = s.params();
         let steps = s.steps();
-        let case = Case {
-            params: &p,
+        let case = SeriesCase {
+            params: p.clone(),
             initial: initial_state(&p, s.run().start).unwrap(),
             steps,
             record_every: Some(1),
             max_compression: 1e-3,
             fatigue: None,
-            window: default_window(&p, steps),
+            window: SeriesCase::default_window(&p, steps),
         };
         Run {
-            out: run_case::<f64>(&case, &mut |_| {}).unwrap(),
+            out: integrate_series::<f64>(&case, &mut |_| {}).unwrap(),
             dt: p.dt,
         }
     }
@@ -69,7 +70,7 @@ fn the_paper_picture_where_it_holds_with_the_baseline() {
     );
 
     // The dynamic motor falls further under the shock and has the larger torque peak.
-    let (dd, ds) = (d.motor_speed_drop().unwrap(), s.motor_speed_drop().unwrap());
+    let (dd, ds) = (d.motor_speed_drop.unwrap(), s.motor_speed_drop.unwrap());
     assert!(dd > 1.5 * ds, "speed drop dynamic {dd} vs steady-state {ds} rad/s");
     let (td, ts) = (d.peak_motor_torque.unwrap(), s.peak_motor_torque.unwrap());
     assert!(
@@ -117,10 +118,10 @@ fn the_paper_picture_where_it_holds_with_the_baseline() {
     // isd rises clearly and lags the mesh force.
     let (isd, sp) = (d.peak_isd.unwrap(), d.peak_sp.unwrap());
     assert!(
-        isd.value > 2.0 * d.steady().unwrap().isd,
+        isd.value > 2.0 * d.steady.unwrap().isd,
         "isd peak {} vs steady {}",
         isd.value,
-        d.steady().unwrap().isd
+        d.steady.unwrap().isd
     );
     assert!(
         isd.step > sp.step,
@@ -143,8 +144,8 @@ fn the_paper_picture_where_it_holds_with_the_baseline() {
     // Where this baseline differs from the paper (MODEL.md §8): a motor loaded near its rating
     // draws mostly active current, so the phase-current amplitude does show the shock; and the
     // dynamic model does not run slower at steady load, since it settles to the exact circuit.
-    assert!(d.peak_current_amp.unwrap().value > 2.0 * d.steady().unwrap().current_amp);
-    let (wd, ws) = (d.steady().unwrap().motor_speed, s.steady().unwrap().motor_speed);
+    assert!(d.peak_current_amp.unwrap().value > 2.0 * d.steady.unwrap().current_amp);
+    let (wd, ws) = (d.steady.unwrap().motor_speed, s.steady.unwrap().motor_speed);
     assert!(
         (wd - ws).abs() < 1e-4 * ws,
         "steady speeds dynamic {wd} vs steady-state {ws}"
@@ -152,7 +153,7 @@ fn the_paper_picture_where_it_holds_with_the_baseline() {
     // The mesh forces come back within 5 % (one-mesh-period mean) about 0.25–0.3 s after the pulse.
     let per = (1.0 / 36.42 / dynamic.dt).round() as usize;
     let f = dynamic.out.series.column("mesh_force_sp_1_n").unwrap();
-    let steady_f = d.steady().unwrap().sp_force;
+    let steady_f = d.steady.unwrap().sp_force;
     let i1 = (1.1 / dynamic.dt) as usize;
     let last_out = (i1..f.len() - per)
         .filter(|&i| (f[i..i + per].iter().sum::<f64>() / per as f64 - steady_f).abs() > 0.05 * steady_f)

@@ -11,7 +11,8 @@ use drumdrive::model::mesh::{evaluate as mesh, MeshPosition};
 use drumdrive::model::motor::MotorLaw;
 use drumdrive::model::params::Params;
 use drumdrive::model::state::Layout;
-use drumdrive::run::{default_window, run_case, Case};
+use drumdrive::backends::cpu::run::integrate_series;
+use drumdrive::integration::SeriesCase;
 
 /// The paper-dynamic case (pulse at 1.0–1.1 s) run for 10 s: the peak is sought over
 /// 1.0–10 s, where the absolute angles of a naive formulation have grown tenfold.
@@ -34,19 +35,19 @@ fn rel(a: f64, b: f64) -> f64 {
 }
 
 fn deviation_form<T: drumdrive::model::real::Real>(p: &Params<f64>, steps: u64) -> Figures {
-    let case = Case {
-        params: p,
+    let case = SeriesCase {
+        params: p.clone(),
         initial: synchronous(p),
         steps,
         record_every: Some(steps),
         max_compression: 1e-3,
         fatigue: None,
-        window: default_window(p, steps),
+        window: SeriesCase::default_window(p, steps),
     };
-    let s = run_case::<T>(&case, &mut |_| {}).unwrap().stats;
+    let s = integrate_series::<T>(&case, &mut |_| {}).unwrap().stats;
     Figures {
-        mean_force: s.steady().unwrap().sp_force,
-        drop: s.motor_speed_drop().unwrap(),
+        mean_force: s.steady.unwrap().sp_force,
+        drop: s.motor_speed_drop.unwrap(),
         peak: s.peak_sp.unwrap().value,
     }
 }
@@ -137,7 +138,7 @@ fn naive_absolute_f32(p64: &Params<f64>, steps: u64) -> Figures {
         (acc, fe0, w[0])
     };
     let dt = p.dt as f32;
-    let window = default_window(p64, steps);
+    let window = SeriesCase::default_window(p64, steps);
     let (mut sum, mut count, mut min_speed, mut peak) = (0f64, 0u64, f64::INFINITY, 0f64);
     let mut sum_speed = 0f64;
     for n in 0..steps as i64 {

@@ -339,14 +339,15 @@ t_to = 0.04
     }
     // And the nominal run's statistics equal an integration of the scenario's own design.
     use drumdrive::model::initial::initial_state;
-    use drumdrive::run::{run_case, Case};
+    use drumdrive::backends::cpu::run::integrate_series;
+use drumdrive::integration::SeriesCase;
     use drumdrive::scenario::Scenario;
     use drumdrive::stats::window::Window;
     let s = Scenario::from_path(Path::new(&sc)).unwrap();
     let p = s.params();
     let w = Window::new(4000, 8000, p.dt);
-    let case = Case {
-        params: &p,
+    let case = SeriesCase {
+        params: p.clone(),
         initial: initial_state(&p, s.run().start).unwrap(),
         steps: 8000,
         record_every: None,
@@ -354,7 +355,7 @@ t_to = 0.04
         max_compression: 1e-3,
         fatigue: None,
     };
-    let stats = run_case::<f64>(&case, &mut |_| {}).unwrap().stats.finish();
+    let stats = integrate_series::<f64>(&case, &mut |_| {}).unwrap().stats;
     let peak = read_table(&out.join("instances/part-0-of-1.parquet"))
         .unwrap()
         .opt_f64_column("peak_sp_force_n")

@@ -6,7 +6,7 @@ use drumdrive::model::design::real_parameter_unit;
 use drumdrive::sampling::Distribution;
 use drumdrive::scenario::study::SamplingDesign;
 use drumdrive::scenario::{Scenario, ScenarioError};
-use drumdrive::study::inputs::InstanceInputs;
+use drumdrive::integration::InstanceInputs;
 use drumdrive::study::plan::{scalar_column, PlanError, StudyPlan};
 use std::f64::consts::PI;
 

@@ -10,7 +10,7 @@ use drumdrive::fatigue::record::{FatigueConfig, FatigueRecord, InstanceSpectra, 
 use drumdrive::output::spectra_table::SpectraTotals;
 use drumdrive::stats::window::{Extreme, StatRecord};
 use drumdrive::study::compare::{compare, f32_checks, fatigue_lines, Pair};
-use drumdrive::study::outcome::{InstanceFate, InstanceResult};
+use drumdrive::integration::{Fate, InstanceResult};
 
 fn record(peak: f64) -> StatRecord {
     let e = |v: f64| {
@@ -42,7 +42,7 @@ fn record(peak: f64) -> StatRecord {
 
 fn result(peak: f64) -> InstanceResult {
     InstanceResult {
-        fate: InstanceFate::Completed,
+        fate: Fate::Completed,
         stats: Some(record(peak)),
         static_force: 5.5e4,
         dt: 5e-6,
@@ -101,7 +101,7 @@ fn stalls_and_near_breakdown_instances_are_compared_on_flags_only() {
         ..result(2e5)
     };
     let diverged = InstanceResult {
-        fate: InstanceFate::Diverged { step: 7 },
+        fate: Fate::Diverged { step: 7 },
         stats: None,
         ..result(2e5)
     };
@@ -131,7 +131,7 @@ fn stalls_and_near_breakdown_instances_are_compared_on_flags_only() {
     }
     // Both diverged (a step apart): the flags agree.
     let other = InstanceResult {
-        fate: InstanceFate::Diverged { step: 8 },
+        fate: Fate::Diverged { step: 8 },
         stats: None,
         ..result(2e5)
     };

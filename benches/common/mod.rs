@@ -3,7 +3,7 @@
 use drumdrive::backends::gpu::{list_adapters, AdapterChoice, GpuContext};
 use drumdrive::model::teeth::ToothRecords;
 use drumdrive::scenario::Scenario;
-use drumdrive::study::inputs::InstanceInputs;
+use drumdrive::integration::InstanceInputs;
 use std::path::Path;
 
 /// `count` instances of the paper's dynamic case, form-error phase and sun mesh stiffness

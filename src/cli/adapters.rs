@@ -1,9 +1,11 @@
 //! `drumdrive adapters`.
 
-use crate::backends::gpu::list_adapters;
+use std::process::ExitCode;
 
-pub fn adapters() -> anyhow::Result<()> {
-    let all = list_adapters();
+/// Lists the GPU adapters wgpu finds (exit 2 in a build without the GPU backend).
+#[cfg(feature = "gpu")]
+pub fn adapters() -> ExitCode {
+    let all = crate::backends::gpu::list_adapters();
     if all.is_empty() {
         println!("no GPU adapters found (install a Vulkan driver; lavapipe: Debian's mesa-vulkan-drivers)");
     }
@@ -20,5 +22,12 @@ pub fn adapters() -> anyhow::Result<()> {
             if a.f64 { "yes" } else { "no" }
         );
     }
-    Ok(())
+    ExitCode::SUCCESS
+}
+
+/// Lists the GPU adapters wgpu finds (exit 2 in a build without the GPU backend).
+#[cfg(not(feature = "gpu"))]
+pub fn adapters() -> ExitCode {
+    eprintln!("error: {}", crate::backends::NO_GPU_BUILD);
+    ExitCode::from(2)
 }

@@ -10,10 +10,11 @@ mod run;
 mod study;
 mod validate;
 
-use crate::backends::gpu::{GpuError, Tuning};
-use crate::study::engine::Shard;
-use backend::{Backend, BackendArg, BackendError, PrecisionArg};
-use clap::{Args, Parser, Subcommand};
+use crate::backends::BackendError;
+use crate::study::execute::StudyOptions;
+use crate::study::shard::Shard;
+use backend::{BackendOptions, PrecisionArg};
+use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -23,27 +24,6 @@ use std::process::ExitCode;
 struct Cli {
     #[command(subcommand)]
     command: Command,
-}
-
-/// Which backend integrates.
-#[derive(Args, Clone)]
-struct BackendOptions {
-    /// `cpu` (the f64 reference), `gpu` (WGSL through wgpu) or `auto` (a hardware GPU if there
-    /// is one, else the CPU).
-    #[arg(long, value_enum, default_value = "cpu")]
-    backend: BackendArg,
-    /// GPU adapter: an index or a name fragment of `drumdrive adapters`.
-    #[arg(long)]
-    adapter: Option<String>,
-    /// Arithmetic: default f64 on the CPU, f32 on the GPU (f64 needs SHADER_F64).
-    #[arg(long, value_enum)]
-    precision: Option<PrecisionArg>,
-}
-
-impl BackendOptions {
-    fn backend(&self) -> Result<Backend, BackendError> {
-        Backend::new(self.backend, self.adapter.as_deref(), self.precision, Tuning::default())
-    }
 }
 
 #[derive(Subcommand)]
@@ -143,8 +123,8 @@ pub fn main() -> ExitCode {
             .backend()
             .map_err(anyhow::Error::from)
             .and_then(|b| match study_instance {
-                None => run::run(&scenario, &out, force, &b),
-                Some(k) => run::run_study_instance(&scenario, &out, force, k, instances, &b),
+                None => run::run(&scenario, &out, force, b.as_ref()),
+                Some(k) => run::run_study_instance(&scenario, &out, force, k, instances, b.as_ref()),
             }),
         Command::Modes { scenario } => modes::modes(&scenario),
         Command::Study {
@@ -157,16 +137,13 @@ pub fn main() -> ExitCode {
             force,
             backend,
         } => backend.backend().map_err(anyhow::Error::from).and_then(|b| {
-            study::study(&study::StudyArgs {
-                scenario: &scenario,
-                out: &out,
-                instances,
-                threads,
+            let opts = StudyOptions {
                 shard: shard.unwrap_or(Shard::ALL),
+                threads,
                 chunk,
                 force,
-                backend: &b,
-            })
+            };
+            study::study(&scenario, &out, instances, &opts, b.as_ref())
         }),
         Command::Summarize { dir } => study::summarize(&dir),
         Command::Validate {
@@ -175,8 +152,16 @@ pub fn main() -> ExitCode {
             precision,
             adapter,
             out,
-        } => return validate::validate(&scenario, instances, precision, adapter.as_deref(), out.as_deref()),
-        Command::Adapters => adapters::adapters(),
+        } => {
+            return validate::validate(
+                &scenario,
+                instances,
+                precision.map(PrecisionArg::precision),
+                adapter.as_deref(),
+                out.as_deref(),
+            )
+        }
+        Command::Adapters => return adapters::adapters(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -191,7 +176,7 @@ pub fn main() -> ExitCode {
 fn exit_code(e: &anyhow::Error) -> ExitCode {
     let device = e
         .chain()
-        .any(|c| c.downcast_ref::<GpuError>().is_some() || c.downcast_ref::<BackendError>().is_some());
+        .any(|c| c.downcast_ref::<BackendError>().is_some_and(BackendError::is_device));
     if device {
         ExitCode::from(2)
     } else {

@@ -1,129 +1,73 @@
-//! `drumdrive run SCENARIO --out DIR`.
+//! `drumdrive run SCENARIO --out DIR [--study-instance K]`: the library's
+//! [`crate::run`], with a progress bar and the short table of what it found.
 
-use super::backend::Backend;
 use super::progress::steps_bar;
-use super::study;
-use crate::fatigue::record::{FatigueConfig, FatigueRecord};
-use crate::model::initial::initial_state;
-use crate::output::parquet::{write_table, Column, Table};
-use crate::output::spectra_table::SpectraTotals;
-use crate::output::timeseries::TimeSeries;
-use crate::run::{default_window, run_case, Case, Fate, DEFAULT_MAX_COMPRESSION};
+use crate::backends::Backend;
+use crate::fatigue::record::FatigueRecord;
+use crate::run::{replay_instance, run_scenario, RunReport};
 use crate::scenario::Scenario;
 use crate::stats::window::{Extreme, StatRecord, Window};
-use crate::study::outcome::integrate_instance;
-use crate::study::plan::StudyPlan;
-use crate::study::rows::{self, Row};
-use anyhow::Context;
+use crate::study::execute::study_scenario;
 use std::path::Path;
 
-/// What a run produced, from either backend.
-struct Outcome {
-    fate: Fate,
-    series: TimeSeries,
-    stats: StatRecord,
-    fatigue: Option<FatigueRecord>,
-}
-
-pub fn run(path: &Path, out: &Path, force: bool, backend: &Backend) -> anyhow::Result<()> {
+/// `drumdrive run SCENARIO`.
+pub fn run(path: &Path, out: &Path, force: bool, backend: &dyn Backend) -> anyhow::Result<()> {
     let scenario = Scenario::from_path(path)?;
-    let params = scenario.params();
-    let steps = scenario.steps();
-    let fatigue = scenario
-        .fatigue()
-        .map(|f| f.config().expect("validated with the scenario"));
-    let window = default_window(&params, steps);
-    let initial = initial_state(&params, scenario.run().start)?;
-    let record_every = scenario.run().record_every;
-    let target = out.join("timeseries.parquet");
-    refuse_existing(&[&target, &out.join("spectra.parquet")], force)?;
-    let bar = steps_bar(steps);
-    let outcome = match backend {
-        Backend::Cpu => {
-            let case = Case {
-                params: &params,
-                initial,
-                steps,
-                record_every: Some(record_every),
-                window,
-                max_compression: DEFAULT_MAX_COMPRESSION,
-                // Without a study window, fatigue covers steps 1 … n_end (rows 1… of the series).
-                fatigue: fatigue.as_ref().map(|c| (c, Window::new(1, steps as i64, params.dt))),
-            };
-            let o = run_case::<f64>(&case, &mut |k| bar.set_position(k))?;
-            Outcome {
-                fate: o.fate,
-                stats: o.stats.finish(),
-                series: o.series,
-                fatigue: o.fatigue,
-            }
-        }
-        Backend::Gpu { runner, .. } => {
-            let o = runner.run_series(
-                &params,
-                &initial,
-                steps,
-                record_every,
-                window,
-                DEFAULT_MAX_COMPRESSION,
-                fatigue.as_ref(),
-            )?;
-            let mut series = TimeSeries::new(params.planets, params.motor.has_currents);
-            o.rows.iter().for_each(|r| series.push(r));
-            Outcome {
-                fate: o.fate,
-                series,
-                stats: o.stats,
-                fatigue: o.fatigue,
-            }
-        }
-    };
+    let bar = steps_bar(scenario.steps());
+    let report = run_scenario(&scenario, out, force, backend, &mut |k| bar.set_position(k));
     bar.finish_and_clear();
-    if let Fate::Diverged { step } = outcome.fate {
-        anyhow::bail!(
-            "the integration diverged at t = {:.6} s (step {step}); nothing written",
-            step as f64 * params.dt
-        );
-    }
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let meta = metadata(&scenario, backend);
-    write_table(&target, table(&outcome.series), &meta, force)?;
-    print_summary(&outcome.stats, window, params.dt);
+    let report = report?;
+    let dt = scenario.run().dt;
+    let output = report.output.as_ref().expect("a run integrates");
+    print_summary(&output.stats, report.window, dt);
     println!(
         "wrote {} ({} rows, {} backend, {})",
-        target.display(),
-        outcome.series.len(),
+        report.timeseries.as_ref().expect("a run writes its series").display(),
+        output.series.len(),
         backend.name(),
-        backend.precision()
+        backend.precision().name()
     );
-    if let (Some(config), Some(record)) = (fatigue, &outcome.fatigue) {
-        write_spectra(out, config, record, &meta, force)?;
-    }
+    print_fatigue(&report);
     Ok(())
 }
 
-/// Fails when one of `paths` exists and `force` is not given.
-pub(super) fn refuse_existing(paths: &[&Path], force: bool) -> anyhow::Result<()> {
-    match paths.iter().find(|p| p.exists()) {
-        Some(p) if !force => anyhow::bail!("{} exists; pass --force to replace it", p.display()),
-        _ => Ok(()),
+/// `drumdrive run SCENARIO --study-instance K`: instance K of the study exactly, with its
+/// time series and `run_stats.parquet` (its study row, bit-equal on the CPU).
+pub fn run_study_instance(
+    path: &Path,
+    out: &Path,
+    force: bool,
+    k: u64,
+    instances: Option<u64>,
+    backend: &dyn Backend,
+) -> anyhow::Result<()> {
+    if backend.name() != "cpu" {
+        anyhow::bail!("--study-instance reproduces a row of the CPU reference: use --backend cpu");
     }
+    let scenario = study_scenario(path, instances)?;
+    let report = replay_instance(&scenario, k, out, force, backend)?;
+    if let Some(output) = &report.output {
+        print_summary(&output.stats, report.window, scenario.run().dt);
+    }
+    print_fatigue(&report);
+    let (stats_path, row) = report.study_row.as_ref().expect("a replay writes its row");
+    println!("instance {k}: {:?}; wrote {}", row.result.fate, stats_path.display());
+    Ok(())
 }
 
-/// `DIR/spectra.parquet` of one instance, with per-tooth rows; prints its damages.
-fn write_spectra(
-    out: &Path,
-    config: FatigueConfig,
-    record: &FatigueRecord,
-    meta: &[(String, String)],
-    force: bool,
-) -> anyhow::Result<()> {
-    let mut totals = SpectraTotals::new(config, record.window_s, true);
-    totals.add(record);
-    let mut meta = meta.to_vec();
-    meta.extend(totals.metadata());
-    let path = out.join("spectra.parquet");
-    write_table(&path, totals.table(), &meta, force)?;
+/// The damages and lives of a run with fatigue, and the spectra file.
+fn print_fatigue(report: &RunReport) {
+    let (Some(path), Some(record)) = (
+        &report.spectra,
+        report.output.as_ref().and_then(|o| o.fatigue.as_ref()),
+    ) else {
+        return;
+    };
+    print_damage(record);
+    println!("wrote {}", path.display());
+}
+
+fn print_damage(record: &FatigueRecord) {
     if let Some(d) = &record.tooth_damage {
         for (name, w) in d.columns() {
             println!(
@@ -136,76 +80,6 @@ fn write_spectra(
     if let Some(d) = &record.shaft_damage {
         println!("damage_shaft_sun {:.4e}, damage_shaft_drum {:.4e}", d.sun, d.drum);
     }
-    println!("wrote {}", path.display());
-    Ok(())
-}
-
-/// `drumdrive run SCENARIO --study-instance K`: instance K of the study exactly, with its time
-/// series and `run_stats.parquet` (its study row, bit-equal on the CPU).
-pub fn run_study_instance(
-    path: &Path,
-    out: &Path,
-    force: bool,
-    k: u64,
-    instances: Option<u64>,
-    backend: &Backend,
-) -> anyhow::Result<()> {
-    if !matches!(backend, Backend::Cpu) {
-        anyhow::bail!("--study-instance reproduces a row of the CPU reference: use --backend cpu");
-    }
-    let scenario = study::resolved_scenario(path, instances)?;
-    let plan = StudyPlan::new(&scenario)?;
-    if k >= plan.instances() {
-        anyhow::bail!(
-            "--study-instance {k}: the study has instances 0…{}",
-            plan.instances() - 1
-        );
-    }
-    let how = plan.integration();
-    let inputs = plan.inputs(k)?;
-    let (series_path, stats_path) = (out.join("timeseries.parquet"), out.join("run_stats.parquet"));
-    refuse_existing(&[&series_path, &stats_path, &out.join("spectra.parquet")], force)?;
-    let (result, output) = integrate_instance::<f64>(&inputs, &how, Some(scenario.run().record_every))?;
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let meta = study::provenance(&scenario, backend).metadata(&format!("instance {k}"));
-    if let Some(output) = &output {
-        write_table(&series_path, table(&output.series), &meta, force)?;
-        print_summary(&output.stats.finish(), output.stats.window, scenario.run().dt);
-    }
-    if let (Some(config), Some(record)) = (how.fatigue, &result.fatigue) {
-        write_spectra(out, config, record, &meta, force)?;
-    }
-    let row = Row { inputs, result };
-    write_table(
-        &stats_path,
-        rows::table(std::slice::from_ref(&row), plan.scalar_columns(), how.fatigue.as_ref()),
-        &meta,
-        force,
-    )?;
-    println!("instance {k}: {:?}; wrote {}", row.result.fate, stats_path.display());
-    Ok(())
-}
-
-/// Provenance written into every file's key-value metadata.
-pub fn metadata(scenario: &Scenario, backend: &Backend) -> Vec<(String, String)> {
-    let mut meta = vec![
-        ("drumdrive.scenario".into(), scenario.text().to_string()),
-        ("drumdrive.version".into(), env!("CARGO_PKG_VERSION").to_string()),
-        ("drumdrive.backend".into(), backend.name().to_string()),
-        ("drumdrive.precision".into(), backend.precision().to_string()),
-        ("drumdrive.dt_s".into(), format!("{:e}", scenario.run().dt)),
-        ("drumdrive.git_commit".into(), env!("DRUMDRIVE_GIT_COMMIT").to_string()),
-    ];
-    meta.extend(backend.metadata());
-    meta
-}
-
-fn table(series: &TimeSeries) -> Table {
-    let mut t = Table::new();
-    for (name, data) in series.columns() {
-        t.push(name, Column::F64(data.to_vec()));
-    }
-    t
 }
 
 /// The short table: steady values before the first pulse, drops and peaks with their times.

@@ -1,136 +1,75 @@
-//! `drumdrive validate SCENARIO [--instances N] [--precision f32|f64] [--out FILE]`: study
-//! instances 0…N−1 on the CPU reference and on the GPU, compared statistic by statistic.
+//! `drumdrive validate SCENARIO [--instances N] [--precision f32|f64] [--out FILE]`: the
+//! library's [`crate::study::compare::validate`] of the GPU against the CPU reference,
+//! printed; exit 0 pass, 1 tolerance failure, 2 adapter or device error.
 
-use super::backend::{gpu_context, PrecisionArg};
-use super::study::resolved_scenario;
-use crate::backends::gpu::{GpuStudyRunner, Precision, Tuning};
+use crate::backends::cpu::CpuBackend;
+use crate::backends::{select, Backend, BackendChoice, BackendKind};
+use crate::integration::Precision;
 use crate::output::parquet::write_table;
-use crate::output::spectra_table::SpectraTotals;
-use crate::study::compare::{compare, f32_checks, f64_checks, fatigue_lines, table, Line, Pair};
-use crate::study::outcome::{instance_params, run_instance, InstanceResult};
+use crate::study::compare::{table, validate as compare_backends, Line, ValidateError};
+use crate::study::execute::study_scenario;
 use crate::study::plan::StudyPlan;
-use rayon::prelude::*;
 use std::path::Path;
 use std::process::ExitCode;
 
-/// Runs the comparison; exit 0 pass, 1 tolerance failure, 2 adapter or device error.
+/// Runs the comparison on the GPU the options name.
 pub fn validate(
     scenario: &Path,
     instances: u64,
-    precision: Option<PrecisionArg>,
+    precision: Option<Precision>,
     adapter: Option<&str>,
     out: Option<&Path>,
 ) -> ExitCode {
-    let device = |e: &dyn std::fmt::Display| {
-        eprintln!("error: {e}");
-        ExitCode::from(2)
+    let choice = BackendChoice {
+        kind: BackendKind::Gpu,
+        adapter: adapter.map(str::to_string),
+        precision: Some(precision.unwrap_or(Precision::F32)),
     };
-    let failure = |e: &dyn std::fmt::Display| {
-        eprintln!("error: {e}");
-        ExitCode::FAILURE
+    let candidate = match select(&choice) {
+        Ok(b) => b,
+        Err(e) => return fail(&e, 2),
     };
-    let precision = match precision {
-        Some(PrecisionArg::F64) => Precision::F64,
-        _ => Precision::F32,
+    validate_on(scenario, instances, candidate.as_ref(), out)
+}
+
+/// Compares `candidate` with the CPU reference on the scenario's study instances.
+pub fn validate_on(scenario: &Path, instances: u64, candidate: &dyn Backend, out: Option<&Path>) -> ExitCode {
+    let plan = match study_scenario(scenario, Some(instances)).map_err(anyhow::Error::from) {
+        Ok(s) => StudyPlan::new(&s).map_err(anyhow::Error::from),
+        Err(e) => Err(e),
     };
-    let context = match gpu_context(adapter) {
-        Ok(c) => c,
-        Err(e) => return device(&e),
-    };
-    let runner = match GpuStudyRunner::new(&context, precision, Tuning::default()) {
-        Ok(r) => r,
-        Err(e) => return device(&e),
-    };
-    let scenario = match resolved_scenario(scenario, Some(instances)) {
-        Ok(s) => s,
-        Err(e) => return failure(&e),
-    };
-    let plan = match StudyPlan::new(&scenario) {
+    let plan = match plan {
         Ok(p) => p,
-        Err(e) => return failure(&e),
+        Err(e) => return fail(&e, 1),
     };
-    let how = plan.integration();
-    let inputs = match (0..instances)
-        .into_par_iter()
-        .map(|i| plan.inputs(i))
-        .collect::<Result<Vec<_>, _>>()
-    {
-        Ok(i) => i,
-        Err(e) => return failure(&e),
+    let v = match compare_backends(&plan, instances, &CpuBackend, candidate) {
+        Ok(v) => v,
+        Err(ValidateError::Candidate(b)) if b.is_device() => return fail(&b, 2),
+        Err(e) => return fail(&e, 1),
     };
-    let cpu = match inputs
-        .par_iter()
-        .map(|x| run_instance::<f64>(x, &how))
-        .collect::<Result<Vec<_>, _>>()
-    {
-        Ok(c) => c,
-        Err(e) => return failure(&e),
-    };
-    let mut gpu: Vec<InstanceResult> = Vec::with_capacity(inputs.len());
-    let mut gpu_spectra = Vec::new();
-    for chunk in inputs.chunks(runner.max_chunk().max(1)) {
-        match runner.run_chunk(chunk, &how) {
-            Ok(r) => {
-                gpu.extend(r.results);
-                gpu_spectra.extend(r.spectra);
-            }
-            Err(e) => return device(&e),
-        }
-    }
-    let smooth = inputs
-        .iter()
-        .all(|i| i.records.all_zero() && i.design.load.a_pick == 0.0);
-    let checks = match precision {
-        Precision::F32 => f32_checks(),
-        Precision::F64 => f64_checks(if smooth { 1e-9 } else { 1e-6 }),
-    };
-    let pairs: Vec<Pair> = inputs
-        .iter()
-        .zip(cpu.iter().zip(&gpu))
-        .map(|(input, (c, g))| {
-            let p = instance_params(input, &how);
-            let omega_s = p.motor.circuit.omega_s;
-            Pair {
-                instance: input.instance,
-                cpu: c,
-                gpu: g,
-                cpu_max_slip: c
-                    .stats
-                    .and_then(|s| s.min_motor_speed)
-                    .map(|m| (omega_s - m.value) / omega_s),
-                breakdown_slip: p.motor.sk,
-            }
-        })
-        .collect();
-    let mut lines = compare(&pairs, &checks);
-    if let Some(config) = how.fatigue {
-        let window_s = (how.window.n_to - how.window.n_from) as f64 * how.dt;
-        let mut cpu_totals = SpectraTotals::new(config, window_s, false);
-        cpu.iter()
-            .filter_map(|r| r.fatigue.as_ref())
-            .for_each(|f| cpu_totals.add(f));
-        let mut gpu_totals = SpectraTotals::new(config, window_s, false);
-        gpu_spectra
-            .iter()
-            .for_each(|p| gpu_totals.add_pooled(p.instances, &p.spectra));
-        lines.extend(fatigue_lines(&pairs, &cpu_totals, &gpu_totals));
-    }
-    let info = context.adapter_info();
+    let device: Vec<String> = candidate.provenance().into_iter().map(|(_, v)| v).collect();
     println!(
-        "validate: {instances} instances, {:?} shaders on {} ({} {})",
-        precision, info.name, info.driver, info.driver_info
+        "validate: {instances} instances, {:?} {} backend ({})",
+        candidate.precision(),
+        candidate.name(),
+        device.join(", ")
     );
-    print_lines(&lines);
+    print_lines(&v.lines);
     if let Some(path) = out {
-        if let Err(e) = write_table(path, table(&lines), &[], true) {
-            return failure(&e);
+        if let Err(e) = write_table(path, table(&v.lines), &[], true) {
+            return fail(&e, 1);
         }
     }
-    if lines.iter().all(|l| l.passed) {
+    if v.passed() {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
     }
+}
+
+fn fail(e: &dyn std::fmt::Display, code: u8) -> ExitCode {
+    eprintln!("error: {e}");
+    ExitCode::from(code)
 }
 
 fn print_lines(lines: &[Line]) {

@@ -222,7 +222,7 @@ impl InstanceFatigue {
 
     /// Ends the window (step `dt`, s): residues as half cycles, damages.
     pub fn finish(self, dt: f64) -> FatigueRecord {
-        let window_s = (self.window.n_to - self.window.n_from) as f64 * dt;
+        let window_s = self.window.seconds(dt);
         let mut signals: Vec<(Signal, SignalCycles)> = Vec::with_capacity(2 * self.planets + 2);
         for (k, c) in self.sp.into_iter().enumerate() {
             signals.push((Signal::SunPlanet(k as u32), c.finish()));

@@ -3,7 +3,7 @@
 //! no derived quantities live here — [`crate::model::params`] computes those.
 //!
 //! SI units throughout, angles in rad. Each field's doc gives its unit and where MODEL.md
-//! uses it; [`crate::scenario::validate`] enforces the allowed ranges (physical values finite
+//! uses it; `scenario::validate` enforces the allowed ranges (physical values finite
 //! and > 0, dampings ≥ 0, unless a field says otherwise).
 
 use serde::{Deserialize, Serialize};

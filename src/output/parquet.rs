@@ -508,12 +508,18 @@ pub fn write_table(
     writer.finish()
 }
 
-/// Fails if `path` exists and `force` is false.
+/// Fails with [`OutputError::AlreadyExists`] if `path` exists and `force` is false.
 fn refuse_existing(path: &Path, force: bool) -> Result<(), OutputError> {
     if !force && path.exists() {
         return Err(OutputError::AlreadyExists { path: path.to_owned() });
     }
     Ok(())
+}
+
+/// [`OutputError::AlreadyExists`] for the first of `paths` that exists, unless `force`:
+/// checked before any work whose output could then not be written.
+pub fn refuse_any_existing(paths: &[&Path], force: bool) -> Result<(), OutputError> {
+    paths.iter().try_for_each(|p| refuse_existing(p, force))
 }
 
 /// `DIR/.NAME.tmp` for `DIR/NAME`: a dot-file in the same directory, so the final rename stays on
@@ -528,7 +534,15 @@ fn temp_path_for(final_path: &Path) -> Result<PathBuf, OutputError> {
     Ok(final_path.with_file_name(temp_name))
 }
 
-/// Snappy compression, `metadata` as the footer's key-value metadata, and no row-group size
+/// The key every file written carries: the version of drumdrive's file schemas (columns,
+/// keys and files), raised with every change that `CHANGELOG.md` records.
+pub const SCHEMA_VERSION_KEY: &str = "drumdrive.schema_version";
+
+/// The current schema version (see `CHANGELOG.md`).
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// Snappy compression, `metadata` and the [`SCHEMA_VERSION_KEY`] as the footer's key-value
+/// metadata, and no row-group size
 /// limit, so that each write is exactly one row group.
 fn writer_properties(path: &Path, metadata: &[(String, String)]) -> Result<WriterProperties, OutputError> {
     if let Some((key, _)) = metadata.iter().find(|(key, _)| key == ARROW_SCHEMA_META_KEY) {
@@ -537,8 +551,11 @@ fn writer_properties(path: &Path, metadata: &[(String, String)]) -> Result<Write
             path: path.to_owned(),
         });
     }
+    let schema_version = (SCHEMA_VERSION_KEY.to_string(), SCHEMA_VERSION.to_string());
     let key_values = metadata
         .iter()
+        .filter(|(key, _)| key != SCHEMA_VERSION_KEY)
+        .chain(std::iter::once(&schema_version))
         .map(|(key, value)| KeyValue::new(key.clone(), value.clone()))
         .collect();
     Ok(WriterProperties::builder()

@@ -3,6 +3,7 @@
 use crate::model::observe::Observation;
 
 /// A time series being recorded, column by column.
+#[derive(Debug, Clone, PartialEq)]
 pub struct TimeSeries {
     planets: usize,
     has_currents: bool,

@@ -35,13 +35,14 @@
 //! it); `t_end` only serves a plain `run` of the scenario.
 //!
 //! How the values are drawn, and the streams that make them reproducible, are described in
-//! [`crate::study::plan`].
+//! `study::plan`.
 
 use crate::sampling::Distribution;
+use crate::stats::window::Window;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// Boolean statistics a threshold may name besides [`crate::study::rows::NUMERIC_STATISTICS`].
+/// Boolean statistics a threshold may name besides [`crate::stats::window::NUMERIC_STATISTICS`].
 /// A flag counts as 1 when true and 0 when false, so `op = ">"` with `value = 0.5` is "is
 /// true" and `op = "<"` with `value = 0.5` "is false"; a flag's threshold value must lie
 /// strictly between 0 and 1.
@@ -71,7 +72,7 @@ pub enum ThresholdOp {
 }
 
 /// `[[study.threshold]]`: the probability that a statistic exceeds (or falls below) a value.
-/// `statistic` is one of [`crate::study::rows::NUMERIC_STATISTICS`] or of [`THRESHOLD_FLAGS`];
+/// `statistic` is one of [`crate::stats::window::NUMERIC_STATISTICS`] or of [`THRESHOLD_FLAGS`];
 /// `value` is finite, in the statistic's unit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -189,6 +190,15 @@ pub struct StudySection {
     pub errors: Option<StudyErrors>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inclusions: Option<StudyInclusions>,
+}
+
+impl StudySection {
+    /// The analysis window `[t_from, t_to]` on the grid of step `dt` (s), with its steady
+    /// reference before it.
+    pub fn window(&self, dt: f64) -> Window {
+        let step = |t: f64| (t / dt).round() as i64;
+        Window::new(step(self.t_from), step(self.t_to), dt)
+    }
 }
 
 fn default_max_compression() -> f64 {

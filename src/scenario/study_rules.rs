@@ -8,7 +8,7 @@ use super::{RunSection, GRID_TOLERANCE_STEPS};
 use crate::model::design::{real_parameter_paths, real_parameter_unit, Design, INTEGER_PARAMETER_PATHS};
 use crate::model::mesh::MAX_PAIRS;
 use crate::sampling::Distribution;
-use crate::study::rows::NUMERIC_STATISTICS;
+use crate::stats::window::NUMERIC_STATISTICS;
 use std::f64::consts::FRAC_PI_2;
 
 /// Stage 1: counts, times, bounds, thresholds, the error grade and the inclusion rate.

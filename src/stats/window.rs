@@ -6,6 +6,32 @@ use crate::model::mesh::MeshState;
 use crate::model::observe::Observation;
 use crate::model::planetary::MAX_PLANETS;
 
+/// The names of the study-row columns of these statistics that are numbers (the summary
+/// describes each), in file order; thresholds may name them.
+pub const NUMERIC_STATISTICS: [&str; 21] = [
+    "peak_sp_force_n",
+    "peak_sp_time_s",
+    "peak_pr_force_n",
+    "peak_pr_time_s",
+    "dyn_factor_sp",
+    "dyn_factor_pr",
+    "min_motor_speed_rad_s",
+    "min_drum_speed_rad_s",
+    "motor_speed_drop_rad_s",
+    "drum_speed_drop_rad_s",
+    "motor_recovery_time_s",
+    "peak_motor_torque_nm",
+    "peak_sun_torque_nm",
+    "peak_stator_current_amp_a",
+    "peak_isd_a",
+    "separations_sp",
+    "separations_pr",
+    "stall_time_s",
+    "diverged_time_s",
+    "peak_sp_planet",
+    "peak_pr_planet",
+];
+
 /// The steps statistics look at: state indices `n_from ..= n_to` (state n is at `n·dt`), and
 /// the steady reference over `n_pre .. n_from` (0.1 s before the window, or all states
 /// before it if fewer; MODEL.md §9).
@@ -25,6 +51,12 @@ impl Window {
             n_from,
             n_to,
         }
+    }
+
+    /// The window's length `(n_to − n_from)·dt`, s: what fatigue counts per machine-hour
+    /// and lives are referred to.
+    pub fn seconds(&self, dt: f64) -> f64 {
+        (self.n_to - self.n_from) as f64 * dt
     }
 }
 

@@ -1,5 +1,6 @@
 //! `drumdrive validate`: the same instances on two backends, compared statistic by statistic
-//! with an explicit tolerance (issue: the WGSL backend, item 6).
+//! with an explicit tolerance (issue: the WGSL backend, item 6). The comparison and its
+//! tolerance policy live here; the command only prints them.
 //!
 //! Per instance the check is `|g − c| ≤ tol·|c| + floor`. A statistic passes when at least
 //! 99 % of the compared instances are within tolerance and none is beyond 5× it. Instances
@@ -11,7 +12,10 @@
 //! 1 % force difference moves contact damage by 13 %), and every rainflow and engagement
 //! signal's total cycles, summed over the instances, agree within 2 %.
 
-use super::outcome::{InstanceFate, InstanceResult};
+use super::plan::StudyPlan;
+use crate::backends::{Backend, BackendError};
+use crate::integration::{Batch, Fate, InstanceInputs, InstanceResult, Precision};
+use rayon::prelude::*;
 use super::rows::TOOTH_DAMAGE_NAMES;
 use crate::fatigue::record::FatigueRecord;
 use crate::output::parquet::{Column, Table};
@@ -111,7 +115,7 @@ impl Pair<'_> {
     /// breakdown.
     fn flags_only(&self) -> bool {
         let irregular =
-            |r: &InstanceResult| r.fate != InstanceFate::Completed || r.stats.is_some_and(|s| s.stall_step.is_some());
+            |r: &InstanceResult| r.fate != Fate::Completed || r.stats.is_some_and(|s| s.stall_step.is_some());
         irregular(self.cpu) || irregular(self.gpu) || self.cpu_max_slip.is_some_and(|s| s >= 0.98 * self.breakdown_slip)
     }
 
@@ -297,4 +301,103 @@ pub fn table(lines: &[Line]) -> Table {
     );
     t.push("passed", Column::Bool(lines.iter().map(|l| l.passed).collect()));
     t
+}
+
+/// Why a comparison could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ValidateError {
+    #[error(transparent)]
+    Plan(#[from] super::plan::PlanError),
+    /// The reference backend failed (an instance error: exit code 1).
+    #[error("reference backend: {0}")]
+    Reference(BackendError),
+    /// The backend under test failed (exit code 2 for device errors).
+    #[error(transparent)]
+    Candidate(BackendError),
+}
+
+/// The outcome of `validate`: one line per compared statistic.
+#[derive(Debug, Clone)]
+pub struct Validation {
+    pub instances: u64,
+    pub lines: Vec<Line>,
+}
+
+impl Validation {
+    /// Whether every line passed.
+    pub fn passed(&self) -> bool {
+        self.lines.iter().all(|l| l.passed)
+    }
+}
+
+/// The tolerance policy: the checks `candidate` must pass against the f64 CPU reference.
+/// f32 has the issue's tolerances ([`f32_checks`]); f64 agrees to 1e-9 on smooth inputs
+/// (no tooth errors, no pick load), to 1e-6 otherwise.
+pub fn checks_for(candidate: Precision, inputs: &[InstanceInputs]) -> Vec<Check> {
+    let smooth = inputs
+        .iter()
+        .all(|i| i.records.all_zero() && i.design.load.a_pick == 0.0);
+    match candidate {
+        Precision::F32 => f32_checks(),
+        Precision::F64 => f64_checks(if smooth { 1e-9 } else { 1e-6 }),
+    }
+}
+
+/// `drumdrive validate`: instances `0…instances−1` of `plan` on `reference` (the CPU) and
+/// on `candidate`, compared statistic by statistic ([`checks_for`]; with fatigue, also the
+/// damages and total cycles, [`fatigue_lines`]). Batches run on the current rayon pool.
+pub fn validate(
+    plan: &StudyPlan,
+    instances: u64,
+    reference: &dyn Backend,
+    candidate: &dyn Backend,
+) -> Result<Validation, ValidateError> {
+    let how = plan.integration();
+    let inputs = (0..instances)
+        .into_par_iter()
+        .map(|i| plan.inputs(i))
+        .collect::<Result<Vec<_>, _>>()?;
+    let run = |backend: &dyn Backend| -> Result<Batch, BackendError> {
+        let mut all = Batch {
+            results: Vec::with_capacity(inputs.len()),
+            spectra: Vec::new(),
+        };
+        for chunk in inputs.chunks(backend.max_batch().clamp(1, inputs.len().max(1))) {
+            let b = backend.integrate_batch(chunk, &how)?;
+            all.results.extend(b.results);
+            all.spectra.extend(b.spectra);
+        }
+        Ok(all)
+    };
+    let cpu = run(reference).map_err(ValidateError::Reference)?;
+    let gpu = run(candidate).map_err(ValidateError::Candidate)?;
+    let checks = checks_for(candidate.precision(), &inputs);
+    let pairs: Vec<Pair> = inputs
+        .iter()
+        .zip(cpu.results.iter().zip(&gpu.results))
+        .map(|(input, (c, g))| {
+            let p = how.params(input);
+            let omega_s = p.motor.circuit.omega_s;
+            Pair {
+                instance: input.instance,
+                cpu: c,
+                gpu: g,
+                cpu_max_slip: c
+                    .stats
+                    .and_then(|s| s.min_motor_speed)
+                    .map(|m| (omega_s - m.value) / omega_s),
+                breakdown_slip: p.motor.sk,
+            }
+        })
+        .collect();
+    let mut lines = compare(&pairs, &checks);
+    if let Some(config) = how.fatigue {
+        let window_s = how.window.seconds(how.dt);
+        let mut cpu_totals = SpectraTotals::new(config, window_s, false);
+        cpu.add_spectra_to(&mut cpu_totals);
+        let mut gpu_totals = SpectraTotals::new(config, window_s, false);
+        gpu.add_spectra_to(&mut gpu_totals);
+        lines.extend(fatigue_lines(&pairs, &cpu_totals, &gpu_totals));
+    }
+    Ok(Validation { instances, lines })
 }

@@ -1,10 +1,10 @@
 //! Monte Carlo studies: per-instance inputs, integration, rows, summaries.
 
 pub mod compare;
+pub mod directory;
 pub mod engine;
-pub mod inputs;
-pub mod outcome;
+pub mod execute;
 pub mod plan;
-pub mod provenance;
 pub mod rows;
+pub mod shard;
 pub mod summary;

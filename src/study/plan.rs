@@ -33,15 +33,15 @@
 //! [`StudyPlan::new`] draws every instance's inclusion count first and refuses a study in
 //! which one exceeds the cap (default [`poisson::cap`]`(λ·T)`, P(count > cap) ≤ 1e-12).
 
-use super::inputs::InstanceInputs;
-use super::outcome::Integration;
+use crate::integration::InstanceInputs;
+use crate::integration::Integration;
 use crate::model::design::{real_parameter_unit, Design, PulseDesign};
 use crate::model::teeth::{PlanetToothRecord, ToothRecord, ToothRecords};
 use crate::sampling::lhs::latin_uniform;
 use crate::sampling::{poisson, Distribution, Stream};
 use crate::scenario::study::{DistSpec, SamplingDesign, StudyErrors, StudyInclusions, StudySection};
 use crate::scenario::Scenario;
-use crate::stats::window::Window;
+
 use std::f64::consts::{PI, SQRT_2};
 
 /// The draw of a stream that every value uses.
@@ -195,11 +195,10 @@ impl StudyPlan {
 /// The integration settings of `study` in `scenario`.
 fn integration(scenario: &Scenario, study: &StudySection) -> Integration {
     let dt = scenario.run().dt;
-    let step = |t: f64| (t / dt).round() as i64;
     Integration {
         dt,
         start: scenario.run().start,
-        window: Window::new(step(study.t_from), step(study.t_to), dt),
+        window: study.window(dt),
         max_compression: study.max_compression_m,
         fatigue: scenario
             .fatigue()

@@ -1,38 +1,14 @@
 //! A chunk of study instances as Parquet columns: `instance`, the inputs, the statistics.
 
-use super::inputs::InstanceInputs;
-use super::outcome::{InstanceFate, InstanceResult};
+use crate::integration::InstanceInputs;
+use crate::integration::{Fate, InstanceResult};
 use crate::fatigue::flanks::{ToothGroup, WorstTooth};
 use crate::fatigue::record::{FatigueConfig, FatigueRecord, ShaftDamage, Signal};
 use crate::output::parquet::{Column, Table};
 use crate::stats::window::{Extreme, StatRecord};
 
-/// Statistic columns that are numbers (the summary describes each); in file order.
-pub const NUMERIC_STATISTICS: [&str; 21] = [
-    "peak_sp_force_n",
-    "peak_sp_time_s",
-    "peak_pr_force_n",
-    "peak_pr_time_s",
-    "dyn_factor_sp",
-    "dyn_factor_pr",
-    "min_motor_speed_rad_s",
-    "min_drum_speed_rad_s",
-    "motor_speed_drop_rad_s",
-    "drum_speed_drop_rad_s",
-    "motor_recovery_time_s",
-    "peak_motor_torque_nm",
-    "peak_sun_torque_nm",
-    "peak_stator_current_amp_a",
-    "peak_isd_a",
-    "separations_sp",
-    "separations_pr",
-    "stall_time_s",
-    "diverged_time_s",
-    "peak_sp_planet",
-    "peak_pr_planet",
-];
-
 /// One finished instance.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Row {
     pub inputs: InstanceInputs,
     pub result: InstanceResult,
@@ -199,7 +175,7 @@ fn push_statistics(t: &mut Table, rows: &[Row]) {
     let diverged: Vec<Option<i64>> = rows
         .iter()
         .map(|r| match r.result.fate {
-            InstanceFate::Diverged { step } => Some(step),
+            Fate::Diverged { step } => Some(step),
             _ => None,
         })
         .collect();
@@ -218,7 +194,7 @@ fn push_statistics(t: &mut Table, rows: &[Row]) {
         "no_steady_state",
         Column::Bool(
             rows.iter()
-                .map(|r| r.result.fate == InstanceFate::NoSteadyState)
+                .map(|r| r.result.fate == Fate::NoSteadyState)
                 .collect(),
         ),
     );

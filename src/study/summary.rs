@@ -3,7 +3,7 @@
 //! Parts are put in instance order first, so a sharded study summarises bit-equal to an
 //! unsharded one.
 
-use super::rows::NUMERIC_STATISTICS;
+use crate::stats::window::NUMERIC_STATISTICS;
 use crate::output::parquet::{read_column, Column, OutputError, Table};
 use crate::scenario::study::{Threshold, ThresholdOp};
 use crate::stats::binomial::{clopper_pearson, quantile_interval};

@@ -1,7 +1,65 @@
 //! The CPU reference backend: classical RK4 on the state of MODEL.md §6, generic over f32
-//! and f64 (the reference runs f64).
+//! and f64 (the reference runs f64), the instances of a batch in parallel on the current
+//! rayon pool.
+//!
+//! - [`step`]: one RK4 step (twin of `shaders/backends/step.wgsl`);
+//! - [`integrator`]: an instance stepped one step at a time;
+//! - [`run`]: a case end to end with its statistics and fatigue (twin of
+//!   `shaders/backends/run.wgsl`).
 
 pub mod integrator;
+pub mod run;
 pub mod step;
 
 pub use integrator::{Integrator, RunError};
+
+use super::{Backend, BackendError};
+use crate::integration::{Batch, InstanceInputs, Integration, Precision, SeriesCase, SeriesOutput};
+use rayon::prelude::*;
+
+/// Instances per batch on the CPU unless the user says otherwise.
+pub const DEFAULT_BATCH: usize = 256;
+
+/// The f64 reference: each instance integrated alone by [`run::integrate_instance`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct CpuBackend;
+
+impl Backend for CpuBackend {
+    fn name(&self) -> &str {
+        "cpu"
+    }
+
+    fn precision(&self) -> Precision {
+        Precision::F64
+    }
+
+    fn provenance(&self) -> Vec<(String, String)> {
+        Vec::new()
+    }
+
+    fn default_batch(&self) -> usize {
+        DEFAULT_BATCH
+    }
+
+    fn integrate_batch(&self, inputs: &[InstanceInputs], how: &Integration) -> Result<Batch, BackendError> {
+        let results = inputs
+            .par_iter()
+            .map(|x| {
+                run::integrate_instance::<f64>(x, how, None)
+                    .map(|(r, _)| r)
+                    .map_err(|source| BackendError::Instance {
+                        instance: x.instance,
+                        source,
+                    })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Batch {
+            results,
+            spectra: Vec::new(),
+        })
+    }
+
+    fn integrate_series(&self, case: &SeriesCase, progress: &mut dyn FnMut(u64)) -> Result<SeriesOutput, BackendError> {
+        Ok(run::integrate_series::<f64>(case, progress)?)
+    }
+}

@@ -20,6 +20,7 @@ use crate::fatigue::levels::Levels as CpuLevels;
 use crate::fatigue::rainflow::{Rainflow, SignalCycles};
 use crate::fatigue::record::{FatigueConfig, FatigueRecord, InstanceSpectra, ShaftDamage, Signal};
 use crate::fatigue::sn::{MinerRule, SnCurve as CpuSnCurve};
+use crate::stats::window::Window as CpuWindow;
 use crate::model::mesh::MAX_PAIRS;
 
 /// What fatigue counts in one chunk: the configuration, the stage's teeth and the window.
@@ -79,15 +80,16 @@ pub fn residue_points(words: &[u32], len: u32) -> Vec<u8> {
 }
 
 impl ChunkFatigue {
-    /// Counts over states `n_from ..= n_to` of a stage with `teeth`, at step `dt` (s).
-    pub fn new(config: FatigueConfig, teeth: StageTeeth, n_from: i64, n_to: i64, dt: f64) -> Result<Self, GpuError> {
+    /// Counts over the states `n_from ..= n_to` of `window` of a stage with `teeth`, at step
+    /// `dt` (s).
+    pub fn new(config: FatigueConfig, teeth: StageTeeth, window: CpuWindow, dt: f64) -> Result<Self, GpuError> {
         let index = |n: i64| u32::try_from(n).map_err(|_| GpuError::OutOfRange(format!("the fatigue window ({n})")));
         Ok(ChunkFatigue {
             config,
             teeth,
-            n_from: index(n_from)?,
-            n_to: index(n_to)?,
-            window_s: (n_to - n_from) as f64 * dt,
+            n_from: index(window.n_from)?,
+            n_to: index(window.n_to)?,
+            window_s: window.seconds(dt),
         })
     }
 

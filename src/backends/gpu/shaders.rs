@@ -52,13 +52,7 @@ pub fn signal_source() -> String {
         .collect()
 }
 
-/// The precision the shaders run in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Precision {
-    F32,
-    /// Needs the adapter's `SHADER_F64`.
-    F64,
-}
+pub use crate::integration::Precision;
 
 const ALIAS_F32: &str = "alias real = f32;";
 const ALIAS_F64: &str = "alias real = f64;";

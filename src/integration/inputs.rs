@@ -1,5 +1,6 @@
-//! One instance's inputs, as drawn by [`super::plan::StudyPlan`]: everything needed to
-//! reproduce its row.
+//! One instance's inputs, as a study plan draws them (`study::plan::StudyPlan`): everything
+//! needed to reproduce its row. Backends take any such inputs, not a range of indices, so
+//! outside designs and sampler chains can submit their own.
 
 use crate::model::design::{Design, PulseDesign};
 use crate::model::teeth::ToothRecords;
@@ -15,7 +16,7 @@ pub struct InstanceInputs {
     /// Every tooth's error record.
     pub records: ToothRecords,
     /// The drawn values of the toleranced scalar parameters, in the order of
-    /// [`super::plan::StudyPlan::scalar_columns`].
+    /// the study plan's `scalar_columns`.
     pub scalars: Vec<f64>,
     /// The inclusions drawn for this instance (also in `design.load.pulse`), in arrival order;
     /// `tau` in seconds.

@@ -1,0 +1,85 @@
+//! One case end to end on the CPU reference: integrate from an initial state, optionally
+//! record the time series every `record_every` steps, accumulate the statistics and fatigue,
+//! and stop at divergence. `drumdrive run`, every study instance and `run --study-instance`
+//! go through [`integrate_series`], so a study row and its replay agree bit for bit.
+//! Twin of `shaders/backends/run.wgsl` (the dispatch loop of the GPU backend).
+
+use super::integrator::{Integrator, RunError};
+use crate::fatigue::record::InstanceFatigue;
+use crate::integration::{Fate, InstanceInputs, InstanceResult, Integration, SeriesCase, SeriesOutput};
+use crate::model::observe::observe;
+use crate::model::params::Params;
+use crate::model::real::Real;
+use crate::output::timeseries::TimeSeries;
+use crate::stats::window::InstanceStats;
+
+/// Integrates `case` in precision `T`; `progress` is called with the steps done so far every
+/// few thousand steps. A table motor driven outside its table is an error (MODEL.md §9).
+pub fn integrate_series<T: Real>(case: &SeriesCase, progress: &mut dyn FnMut(u64)) -> Result<SeriesOutput, RunError> {
+    let p: Params<T> = case.params.cast();
+    let mut it = Integrator::new(&p, case.initial.cast());
+    let mut series = TimeSeries::new(p.planets, p.motor.has_currents);
+    let mut stats = InstanceStats::new(case.window, p.planets, p.motor.sk);
+    let planets = p.planets;
+    let mut fatigue = case
+        .fatigue
+        .map(|(config, w)| InstanceFatigue::new(&config, &p.design.planetary, w));
+    let diverged = |step, series, stats: InstanceStats| SeriesOutput {
+        fate: Fate::Diverged { step },
+        series,
+        stats: stats.finish(),
+        fatigue: None,
+    };
+    for k in 0..=case.steps {
+        if k > 0 {
+            match it.step() {
+                Ok(()) => {}
+                Err(RunError::NonFinite { step, .. }) => return Ok(diverged(step, series, stats)),
+                Err(e) => return Err(e),
+            }
+        }
+        let e = it.eval();
+        let meshes = e.sp[..planets].iter().chain(&e.pr[..planets]);
+        if meshes
+            .map(|m| m.compression.f64().abs())
+            .any(|d| !(d <= case.max_compression))
+        {
+            return Ok(diverged(k as i64, series, stats));
+        }
+        let o = observe(&p, e, it.time());
+        stats.record(k as i64, &o, &e.sp[..planets], &e.pr[..planets]);
+        if let Some(f) = fatigue.as_mut() {
+            f.record(k as i64, &o, &e.sp[..planets], &e.pr[..planets]);
+        }
+        if case.record_every.is_some_and(|r| k % r == 0) {
+            series.push(&o);
+        }
+        if k % 4096 == 0 {
+            progress(k);
+        }
+    }
+    progress(case.steps);
+    Ok(SeriesOutput {
+        fate: Fate::Completed,
+        series,
+        stats: stats.finish(),
+        fatigue: fatigue.map(|f| f.finish(p.dt)),
+    })
+}
+
+/// Integrates instance `inputs` in precision `T` to its result, recording every
+/// `record_every`-th state when asked (`run --study-instance`): an instance that lacks the
+/// steady state it needs is not integrated.
+pub fn integrate_instance<T: Real>(
+    inputs: &InstanceInputs,
+    how: &Integration,
+    record_every: Option<u64>,
+) -> Result<(InstanceResult, Option<SeriesOutput>), RunError> {
+    let params = how.params(inputs);
+    if how.lacks_steady_state(&params) {
+        return Ok((InstanceResult::no_steady_state(&params, how), None));
+    }
+    let case = how.case(params, record_every);
+    let out = integrate_series::<T>(&case, &mut |_| {})?;
+    Ok((InstanceResult::of_series(&case.params, how, &out), Some(out)))
+}

@@ -1,0 +1,140 @@
+//! A whole study (or one shard of it) into its directory: the plan, the part file written
+//! row group by row group as the engine integrates, the shard's spectra and, for an
+//! unsharded study, the summaries. `drumdrive study` is this and its printing.
+
+use super::directory::{DirError, StudyDir, Summaries};
+use super::engine::{run_study, Execution, StudyError};
+use super::plan::StudyPlan;
+use super::shard::Shard;
+use crate::backends::Backend;
+use crate::output::parquet::{refuse_any_existing, OutputError, TableWriter};
+use crate::provenance::{ComputedBy, Provenance};
+use crate::scenario::{Scenario, ScenarioError};
+use std::path::{Path, PathBuf};
+
+/// How to run a study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StudyOptions {
+    pub shard: Shard,
+    /// Worker threads; `None`: all cores.
+    pub threads: Option<usize>,
+    /// Instances per chunk; `None`: the backend's default batch.
+    pub chunk: Option<usize>,
+    /// Replace this shard's existing part file.
+    pub force: bool,
+}
+
+/// How far a study has come.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StudyProgress {
+    /// Instances of this shard integrated.
+    pub done: u64,
+    /// Instances of this shard.
+    pub total: u64,
+    /// Steps each instance integrates.
+    pub steps_per_instance: u64,
+}
+
+/// What a study wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StudyReport {
+    /// `DIR/instances/part-K-of-N.parquet`.
+    pub part: PathBuf,
+    /// Instances in the part.
+    pub instances: u64,
+    /// `DIR/spectra/part-K-of-N.parquet`, with fatigue.
+    pub spectra: Option<PathBuf>,
+    /// The summaries of an unsharded study.
+    pub summaries: Option<Summaries>,
+}
+
+/// Why a study failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RunStudyError {
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error("scenario {0} has no [study] section")]
+    NoStudy(String),
+    #[error("{0}")]
+    Study(#[from] StudyError),
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    #[error(transparent)]
+    Dir(#[from] DirError),
+    #[error("cannot create {}: {source}", .path.display())]
+    CreateDir { path: PathBuf, source: std::io::Error },
+}
+
+/// The study scenario at `path`, with `--instances` applied.
+pub fn study_scenario(path: &Path, instances: Option<u64>) -> Result<Scenario, RunStudyError> {
+    let scenario = Scenario::from_path(path)?;
+    if scenario.study().is_none() {
+        return Err(RunStudyError::NoStudy(path.display().to_string()));
+    }
+    Ok(match instances {
+        Some(n) => scenario.with_instances(n)?,
+        None => scenario,
+    })
+}
+
+/// Runs shard `opts.shard` of the study of `scenario` on `backend` into `dir`; `progress` is
+/// told how far it has come after every chunk.
+pub fn run(
+    scenario: &Scenario,
+    dir: &StudyDir,
+    opts: &StudyOptions,
+    backend: &dyn Backend,
+    progress: &mut dyn FnMut(StudyProgress),
+) -> Result<StudyReport, RunStudyError> {
+    let plan = StudyPlan::new(scenario).map_err(StudyError::from)?;
+    let how = plan.integration();
+    let prov = Provenance::of_study(scenario, ComputedBy::of(backend));
+    let part = dir.part(opts.shard);
+    refuse_any_existing(&[&part], opts.force)?;
+    let parent = part.parent().expect("instances/ has a parent");
+    std::fs::create_dir_all(parent).map_err(|source| RunStudyError::CreateDir {
+        path: parent.to_path_buf(),
+        source,
+    })?;
+    let exec = Execution {
+        threads: opts
+            .threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        chunk: opts.chunk.unwrap_or_else(|| backend.default_batch()),
+        shard: opts.shard,
+    };
+    let mut writer = TableWriter::create(&part, &prov.metadata(&opts.shard.text()), opts.force)?;
+    let total = opts.shard.instances(plan.instances()).count() as u64;
+    let steps_per_instance = how.window.n_to as u64;
+    let spectra = run_study(
+        &plan,
+        &how,
+        &exec,
+        backend,
+        &mut |t| Ok(writer.write(t)?),
+        &mut |done| {
+            progress(StudyProgress {
+                done,
+                total,
+                steps_per_instance,
+            })
+        },
+    )?;
+    writer.finish()?;
+    if let Some(totals) = &spectra {
+        dir.write_spectra(opts.shard, totals, &prov)?;
+    }
+    let summaries = if opts.shard == Shard::ALL {
+        let mut s = dir.write_summaries(std::slice::from_ref(&part), scenario, &prov)?;
+        s.spectra = spectra.as_ref().map(|_| dir.spectra());
+        Some(s)
+    } else {
+        None
+    };
+    Ok(StudyReport {
+        part,
+        instances: total,
+        spectra: spectra.map(|_| dir.spectra_part(opts.shard)),
+        summaries,
+    })
+}
