@@ -38,18 +38,18 @@
 mod common;
 
 use common::{open_adapter, paper_instances};
+use drumdrive::backends::cpu::run::integrate_instance;
 use drumdrive::backends::gpu::budget::LoopBounds;
 use drumdrive::backends::gpu::{GpuStudyRunner, Precision, Tuning};
-use drumdrive::integration::Batch;
 use drumdrive::fatigue::flanks::ToothGroup;
 use drumdrive::fatigue::levels::Levels;
 use drumdrive::fatigue::record::{FatigueConfig, InstanceSpectra, ShaftsSn};
 use drumdrive::fatigue::sn::{MinerRule, ShaftSn, SnCurve, ToothSn, ISO6336_BENDING, ISO6336_CONTACT};
+use drumdrive::integration::Batch;
+use drumdrive::integration::InstanceInputs;
+use drumdrive::integration::{Fate, InstanceResult, Integration};
 use drumdrive::model::initial::Start;
 use drumdrive::stats::window::Window;
-use drumdrive::integration::InstanceInputs;
-use drumdrive::backends::cpu::run::integrate_instance;
-use drumdrive::integration::{Fate, InstanceResult, Integration};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -143,11 +143,7 @@ impl Counts {
 fn check(backend: &str, without: &[InstanceResult], with: &[InstanceResult]) {
     assert_eq!(without.len(), with.len(), "{backend}: result counts differ");
     for (k, (a, b)) in without.iter().zip(with).enumerate() {
-        assert_eq!(
-            a.fate,
-            Fate::Completed,
-            "{backend}: instance {k} without fatigue"
-        );
+        assert_eq!(a.fate, Fate::Completed, "{backend}: instance {k} without fatigue");
         assert_eq!(b.fate, Fate::Completed, "{backend}: instance {k} with fatigue");
         // Debug text compares NaN statistics as equal.
         assert_eq!(
@@ -293,7 +289,10 @@ fn main() {
     // CPU, rayon over all instances.
     let cpu_run = |inputs: &[InstanceInputs], fatigue: bool| -> Vec<InstanceResult> {
         let h = how(fatigue);
-        inputs.par_iter().map(|i| integrate_instance::<f64>(i, &h, None).map(|(r, _)| r).unwrap()).collect()
+        inputs
+            .par_iter()
+            .map(|i| integrate_instance::<f64>(i, &h, None).map(|(r, _)| r).unwrap())
+            .collect()
     };
     let (t0, t1, without, with) = pair(cpu_repeats, |f| cpu_run(&inputs, f));
     check("CPU", &without, &with);

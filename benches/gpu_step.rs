@@ -50,12 +50,12 @@
 mod common;
 
 use common::{open_adapter, paper_instances};
+use drumdrive::backends::cpu::run::integrate_instance;
 use drumdrive::backends::gpu::{GpuStudyRunner, Precision, Tuning};
+use drumdrive::integration::InstanceInputs;
+use drumdrive::integration::{Fate, Integration};
 use drumdrive::model::initial::Start;
 use drumdrive::stats::window::Window;
-use drumdrive::integration::InstanceInputs;
-use drumdrive::backends::cpu::run::integrate_instance;
-use drumdrive::integration::{Fate, Integration};
 use rayon::prelude::*;
 use std::time::Instant;
 

@@ -10,14 +10,14 @@
 //! `cargo bench --bench study -- --test` is the CI smoke mode: 8 instances × 200 steps and a
 //! 1e3-instance memory probe.
 
+use drumdrive::backends::cpu::CpuBackend;
+use drumdrive::integration::Integration;
 use drumdrive::output::parquet::TableWriter;
 use drumdrive::scenario::Scenario;
 use drumdrive::stats::window::Window;
-use drumdrive::backends::cpu::CpuBackend;
 use drumdrive::study::engine::{run_study, Execution};
-use drumdrive::study::shard::Shard;
-use drumdrive::integration::Integration;
 use drumdrive::study::plan::StudyPlan;
+use drumdrive::study::shard::Shard;
 use std::path::Path;
 use std::process::Command;
 use std::time::Instant;

@@ -19,7 +19,8 @@ pub struct ComputedBy {
     pub backend: String,
     /// `"f64"` or `"f32"`.
     pub precision: String,
-    /// The backend's own keys ([`DEVICE_KEYS`] on the GPU); empty on the CPU.
+    /// The backend's own keys (adapter, driver, wgpu version, shader hash on the GPU); empty
+    /// on the CPU.
     pub device: Vec<(String, String)>,
 }
 
@@ -33,14 +34,20 @@ impl ComputedBy {
         }
     }
 
-    /// What a file's metadata says (for `summarize`); the CPU reference where it is silent.
+    /// What a part's metadata says (for `summarize`): its backend, precision and every key
+    /// the backend added (any key [`Provenance::metadata`] and the spectra do not write
+    /// themselves); the CPU reference where it is silent.
     pub fn from_metadata(meta: &BTreeMap<String, String>) -> ComputedBy {
+        let own = |k: &str| {
+            OWN_KEYS.iter().any(|o| k.strip_prefix("drumdrive.") == Some(*o)) || k.starts_with("drumdrive.fatigue.")
+        };
         ComputedBy {
             backend: meta.get("drumdrive.backend").cloned().unwrap_or_else(|| "cpu".into()),
             precision: meta.get("drumdrive.precision").cloned().unwrap_or_else(|| "f64".into()),
-            device: DEVICE_KEYS
+            device: meta
                 .iter()
-                .filter_map(|k| meta.get(*k).map(|v| (k.to_string(), v.clone())))
+                .filter(|(k, _)| !own(k))
+                .map(|(k, v)| (k.clone(), v.clone()))
                 .collect(),
         }
     }
@@ -66,12 +73,22 @@ pub struct Provenance {
     pub study: Option<StudyKey>,
 }
 
-/// The keys a GPU run adds to the metadata.
-pub const DEVICE_KEYS: [&str; 4] = [
-    "drumdrive.adapter",
-    "drumdrive.driver",
-    "drumdrive.wgpu_version",
-    "drumdrive.shader_hash",
+/// The keys (after `drumdrive.`) that [`Provenance::metadata`] and the Parquet writer
+/// write themselves; every other key of a file comes from its backend.
+const OWN_KEYS: [&str; 13] = [
+    "scenario",
+    "version",
+    "git_commit",
+    "backend",
+    "precision",
+    "dt_s",
+    "seed",
+    "design",
+    "instances",
+    "rng",
+    "shard",
+    "study_id",
+    "schema_version",
 ];
 
 /// The random-number generator named in the metadata.

@@ -115,7 +115,11 @@ pub fn replay_instance(
     let inputs = plan.inputs(k)?;
     let stats_path = out.join("run_stats.parquet");
     refuse_any_existing(
-        &[&out.join("timeseries.parquet"), &stats_path, &out.join("spectra.parquet")],
+        &[
+            &out.join("timeseries.parquet"),
+            &stats_path,
+            &out.join("spectra.parquet"),
+        ],
         force,
     )?;
     let params = how.params(&inputs);
@@ -124,7 +128,11 @@ pub fn replay_instance(
     } else {
         let case = how.case(params, Some(scenario.run().record_every));
         let output = backend.integrate_series(&case, &mut |_| {})?;
-        (InstanceResult::of_series(&case.params, &how, &output), Some(case), Some(output))
+        (
+            InstanceResult::of_series(&case.params, &how, &output),
+            Some(case),
+            Some(output),
+        )
     };
     let prov = Provenance::of_study(scenario, ComputedBy::of(backend));
     let meta = prov.metadata(&format!("instance {k}"));

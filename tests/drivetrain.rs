@@ -2,13 +2,13 @@
 
 mod common;
 
+use drumdrive::backends::cpu::run::integrate_series;
 use drumdrive::backends::cpu::Integrator;
+use drumdrive::integration::SeriesCase;
 use drumdrive::model::design::{MotorModel, StiffnessModel};
 use drumdrive::model::initial::{loaded, synchronous};
 use drumdrive::model::params::Params;
 use drumdrive::model::state::{Layout, QD, QM, QP, QR, QS};
-use drumdrive::backends::cpu::run::integrate_series;
-use drumdrive::integration::SeriesCase;
 use drumdrive::stats::window::Window;
 
 /// Mean stiffness, zero errors, no pulse.

@@ -5,6 +5,7 @@
 
 mod common;
 
+use drumdrive::backends::cpu::run::{integrate_instance, integrate_series};
 use drumdrive::backends::cpu::Integrator;
 use drumdrive::backends::gpu::budget::LoopBounds;
 use drumdrive::backends::gpu::layout::SignalControl;
@@ -13,20 +14,17 @@ use drumdrive::backends::gpu::shaders::{
     assembled_prefix, signal_source, source, validate, ENTRY_POINT, FATIGUE_CONSTANT, SHADER_FILES, SIGNAL_ENTRY_POINT,
 };
 use drumdrive::backends::gpu::signal::count_signals;
-use drumdrive::backends::gpu::{
-    list_adapters, AdapterChoice, GpuContext, GpuError, GpuStudyRunner, Precision, Tuning,
-};
+use drumdrive::backends::gpu::{list_adapters, AdapterChoice, GpuContext, GpuError, GpuStudyRunner, Precision, Tuning};
 use drumdrive::fatigue::flanks::ToothGroup;
 use drumdrive::fatigue::levels::Levels;
 use drumdrive::fatigue::rainflow::RainflowCounter;
 use drumdrive::fatigue::record::{FatigueConfig, ShaftsSn};
 use drumdrive::fatigue::sn::{MinerRule, ShaftSn, SnCurve, ToothSn, ISO6336_BENDING, ISO6336_CONTACT};
+use drumdrive::integration::{Batch, Fate, InstanceInputs, InstanceResult, Integration, SeriesCase};
 use drumdrive::model::design::{Design, MotorModel, PulseDesign, StiffnessModel, TorqueTable};
 use drumdrive::model::initial::{initial_state, Start};
 use drumdrive::model::teeth::ToothRecords;
 use drumdrive::output::spectra_table::SpectraTotals;
-use drumdrive::backends::cpu::run::{integrate_instance, integrate_series};
-use drumdrive::integration::{Batch, Fate, InstanceInputs, InstanceResult, Integration, SeriesCase};
 use drumdrive::stats::window::{StatRecord, Window};
 use std::sync::OnceLock;
 
@@ -268,7 +266,10 @@ fn integration(steps: i64, n_from: i64, start: Start, max_compression: f64) -> I
 }
 
 fn cpu(inputs: &[InstanceInputs], how: &Integration) -> Vec<InstanceResult> {
-    inputs.iter().map(|i| integrate_instance::<f64>(i, how, None).map(|(r, _)| r).unwrap()).collect()
+    inputs
+        .iter()
+        .map(|i| integrate_instance::<f64>(i, how, None).map(|(r, _)| r).unwrap())
+        .collect()
 }
 
 // ---------------------------------------------------------------------------------------
@@ -569,7 +570,10 @@ fn divergence_is_reported_at_the_cpu_step() {
         max_compression: bound,
         ..sync
     };
-    let expected = integrate_instance::<f64>(input, &how, None).map(|(r, _)| r).unwrap().fate;
+    let expected = integrate_instance::<f64>(input, &how, None)
+        .map(|(r, _)| r)
+        .unwrap()
+        .fate;
     assert!(matches!(expected, Fate::Diverged { .. }));
     for runner in runners.iter().flatten() {
         let got = runner.run_chunk(std::slice::from_ref(input), &how).unwrap().results;

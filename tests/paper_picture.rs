@@ -1,9 +1,9 @@
 //! The paper's qualitative picture (MODEL.md §8) on the shipped paper scenarios: the claims
 //! that hold with the baseline parameters, each with the number that shows it.
 
-use drumdrive::model::initial::initial_state;
 use drumdrive::backends::cpu::run::integrate_series;
 use drumdrive::integration::{SeriesCase, SeriesOutput};
+use drumdrive::model::initial::initial_state;
 use drumdrive::scenario::Scenario;
 use std::path::Path;
 

@@ -338,9 +338,9 @@ t_to = 0.04
         );
     }
     // And the nominal run's statistics equal an integration of the scenario's own design.
-    use drumdrive::model::initial::initial_state;
     use drumdrive::backends::cpu::run::integrate_series;
-use drumdrive::integration::SeriesCase;
+    use drumdrive::integration::SeriesCase;
+    use drumdrive::model::initial::initial_state;
     use drumdrive::scenario::Scenario;
     use drumdrive::stats::window::Window;
     let s = Scenario::from_path(Path::new(&sc)).unwrap();

@@ -2,11 +2,11 @@
 //! streams (the prefix property), Latin hypercube strata, the distributions' moments and
 //! KS distance, ISO 1328-1 tooth errors, and the inclusions' Poisson process and cap.
 
+use drumdrive::integration::InstanceInputs;
 use drumdrive::model::design::real_parameter_unit;
 use drumdrive::sampling::Distribution;
 use drumdrive::scenario::study::SamplingDesign;
 use drumdrive::scenario::{Scenario, ScenarioError};
-use drumdrive::integration::InstanceInputs;
 use drumdrive::study::plan::{scalar_column, PlanError, StudyPlan};
 use std::f64::consts::PI;
 

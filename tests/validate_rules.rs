@@ -7,10 +7,10 @@ use drumdrive::fatigue::histogram::CycleHistogram;
 use drumdrive::fatigue::levels::Levels;
 use drumdrive::fatigue::rainflow::SignalCycles;
 use drumdrive::fatigue::record::{FatigueConfig, FatigueRecord, InstanceSpectra, ShaftDamage, Signal};
+use drumdrive::integration::{Fate, InstanceResult};
 use drumdrive::output::spectra_table::SpectraTotals;
 use drumdrive::stats::window::{Extreme, StatRecord};
 use drumdrive::study::compare::{compare, f32_checks, fatigue_lines, Pair};
-use drumdrive::integration::{Fate, InstanceResult};
 
 fn record(peak: f64) -> StatRecord {
     let e = |v: f64| {

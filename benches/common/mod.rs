@@ -1,9 +1,9 @@
 //! What the GPU benchmarks share: their instances and their adapter.
 
 use drumdrive::backends::gpu::{list_adapters, AdapterChoice, GpuContext};
+use drumdrive::integration::InstanceInputs;
 use drumdrive::model::teeth::ToothRecords;
 use drumdrive::scenario::Scenario;
-use drumdrive::integration::InstanceInputs;
 use std::path::Path;
 
 /// `count` instances of the paper's dynamic case, form-error phase and sun mesh stiffness

@@ -121,13 +121,13 @@ pub fn select(choice: &BackendChoice) -> Result<Box<dyn Backend>, BackendError> 
             gpu::Tuning::default(),
         )?)),
         #[cfg(feature = "gpu")]
-        BackendKind::Auto => match gpu::GpuBackend::open_hardware(
-            choice.adapter.as_deref(),
-            choice.precision.unwrap_or(Precision::F32),
-        )? {
-            Some(b) => Ok(Box::new(b)),
-            None => cpu(),
-        },
+        BackendKind::Auto => {
+            match gpu::GpuBackend::open_hardware(choice.adapter.as_deref(), choice.precision.unwrap_or(Precision::F32))?
+            {
+                Some(b) => Ok(Box::new(b)),
+                None => cpu(),
+            }
+        }
         #[cfg(not(feature = "gpu"))]
         BackendKind::Gpu => Err(BackendError::Unavailable(NO_GPU_BUILD.into())),
         #[cfg(not(feature = "gpu"))]

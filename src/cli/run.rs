@@ -57,10 +57,7 @@ pub fn run_study_instance(
 
 /// The damages and lives of a run with fatigue, and the spectra file.
 fn print_fatigue(report: &RunReport) {
-    let (Some(path), Some(record)) = (
-        &report.spectra,
-        report.output.as_ref().and_then(|o| o.fatigue.as_ref()),
-    ) else {
+    let (Some(path), Some(record)) = (&report.spectra, report.output.as_ref().and_then(|o| o.fatigue.as_ref())) else {
         return;
     };
     print_damage(record);

@@ -13,14 +13,14 @@
 //! signal's total cycles, summed over the instances, agree within 2 %.
 
 use super::plan::StudyPlan;
-use crate::backends::{Backend, BackendError};
-use crate::integration::{Batch, Fate, InstanceInputs, InstanceResult, Precision};
-use rayon::prelude::*;
 use super::rows::TOOTH_DAMAGE_NAMES;
+use crate::backends::{Backend, BackendError};
 use crate::fatigue::record::FatigueRecord;
+use crate::integration::{Batch, Fate, InstanceInputs, InstanceResult, Precision};
 use crate::output::parquet::{Column, Table};
 use crate::output::spectra_table::SpectraTotals;
 use crate::stats::window::StatRecord;
+use rayon::prelude::*;
 
 /// `|g − c| ≤ rel·|c| + floor`.
 #[derive(Debug, Clone, Copy, PartialEq)]

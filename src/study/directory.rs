@@ -64,7 +64,9 @@ pub struct StudyDir {
 
 impl StudyDir {
     pub fn new(root: &Path) -> StudyDir {
-        StudyDir { root: root.to_path_buf() }
+        StudyDir {
+            root: root.to_path_buf(),
+        }
     }
 
     pub fn root(&self) -> &Path {
@@ -142,7 +144,8 @@ impl StudyDir {
             .iter()
             .map(|p| read_column(p, "instance").map(|t| t.metadata().clone()))
             .collect::<Result<_, _>>()?;
-        let id = |m: &std::collections::BTreeMap<String, String>| m.get("drumdrive.study_id").cloned().unwrap_or_default();
+        let id =
+            |m: &std::collections::BTreeMap<String, String>| m.get("drumdrive.study_id").cloned().unwrap_or_default();
         if let Some((p, m)) = parts.iter().zip(&metas).find(|(_, m)| id(m) != id(&metas[0])) {
             return Err(DirError::OtherStudy {
                 path: p.clone(),
@@ -195,9 +198,19 @@ impl StudyDir {
             path: parent.to_path_buf(),
             source,
         })?;
-        write_table(&path, totals.table(), &spectra_metadata(prov, &shard.text(), totals), true)?;
+        write_table(
+            &path,
+            totals.table(),
+            &spectra_metadata(prov, &shard.text(), totals),
+            true,
+        )?;
         if shard == Shard::ALL {
-            write_table(&self.spectra(), totals.table(), &spectra_metadata(prov, "all", totals), true)?;
+            write_table(
+                &self.spectra(),
+                totals.table(),
+                &spectra_metadata(prov, "all", totals),
+                true,
+            )?;
         }
         Ok(())
     }
@@ -212,7 +225,11 @@ impl StudyDir {
         let window_s = scenario.study().expect("study scenario").window(dt).seconds(dt);
         let mut totals = SpectraTotals::new(config, window_s, false);
         for k in 0..n {
-            let t = read_table(&self.spectra_part(Shard { k, n })).map_err(|source| DirError::SpectraPart { k, n, source })?;
+            let t = read_table(&self.spectra_part(Shard { k, n })).map_err(|source| DirError::SpectraPart {
+                k,
+                n,
+                source,
+            })?;
             let count = t
                 .metadata()
                 .get("drumdrive.fatigue.instances")
@@ -220,7 +237,12 @@ impl StudyDir {
                 .unwrap_or(0);
             totals.add_table(&t, count)?;
         }
-        write_table(&self.spectra(), totals.table(), &spectra_metadata(prov, "all", &totals), true)?;
+        write_table(
+            &self.spectra(),
+            totals.table(),
+            &spectra_metadata(prov, "all", &totals),
+            true,
+        )?;
         Ok(Some(self.spectra()))
     }
 }

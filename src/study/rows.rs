@@ -1,9 +1,9 @@
 //! A chunk of study instances as Parquet columns: `instance`, the inputs, the statistics.
 
-use crate::integration::InstanceInputs;
-use crate::integration::{Fate, InstanceResult};
 use crate::fatigue::flanks::{ToothGroup, WorstTooth};
 use crate::fatigue::record::{FatigueConfig, FatigueRecord, ShaftDamage, Signal};
+use crate::integration::InstanceInputs;
+use crate::integration::{Fate, InstanceResult};
 use crate::output::parquet::{Column, Table};
 use crate::stats::window::{Extreme, StatRecord};
 
@@ -192,11 +192,7 @@ fn push_statistics(t: &mut Table, rows: &[Row]) {
     );
     t.push(
         "no_steady_state",
-        Column::Bool(
-            rows.iter()
-                .map(|r| r.result.fate == Fate::NoSteadyState)
-                .collect(),
-        ),
+        Column::Bool(rows.iter().map(|r| r.result.fate == Fate::NoSteadyState).collect()),
     );
 }
 

@@ -3,12 +3,12 @@
 //! Parts are put in instance order first, so a sharded study summarises bit-equal to an
 //! unsharded one.
 
-use crate::stats::window::NUMERIC_STATISTICS;
 use crate::output::parquet::{read_column, Column, OutputError, Table};
 use crate::scenario::study::{Threshold, ThresholdOp};
 use crate::stats::binomial::{clopper_pearson, quantile_interval};
 use crate::stats::quantile::quantile_sorted;
 use crate::stats::sample::Summary;
+use crate::stats::window::NUMERIC_STATISTICS;
 use std::path::PathBuf;
 
 /// The rows of all parts, in instance order, read one column at a time.

@@ -20,8 +20,8 @@ use crate::fatigue::levels::Levels as CpuLevels;
 use crate::fatigue::rainflow::{Rainflow, SignalCycles};
 use crate::fatigue::record::{FatigueConfig, FatigueRecord, InstanceSpectra, ShaftDamage, Signal};
 use crate::fatigue::sn::{MinerRule, SnCurve as CpuSnCurve};
-use crate::stats::window::Window as CpuWindow;
 use crate::model::mesh::MAX_PAIRS;
+use crate::stats::window::Window as CpuWindow;
 
 /// What fatigue counts in one chunk: the configuration, the stage's teeth and the window.
 #[derive(Debug, Clone, Copy)]

@@ -28,11 +28,11 @@ pub mod series;
 pub mod shaders;
 pub mod signal;
 
+pub use crate::integration::Precision;
 pub use context::{list_adapters, AdapterChoice, AdapterDescription, GpuContext};
 pub use error::GpuError;
 pub use runner::{GpuStudyRunner, Tuning};
 pub use shaders::shader_hash;
-pub use crate::integration::Precision;
 
 use super::{Backend, BackendError};
 use crate::integration::{Batch, InstanceInputs, Integration, SeriesCase, SeriesOutput};

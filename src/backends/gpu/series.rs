@@ -33,7 +33,11 @@ impl GpuStudyRunner {
         }
     }
 
-    fn run_series_in<R: GpuReal>(&self, case: &SeriesCase, fatigue: Option<ChunkFatigue>) -> Result<SeriesOutput, GpuError> {
+    fn run_series_in<R: GpuReal>(
+        &self,
+        case: &SeriesCase,
+        fatigue: Option<ChunkFatigue>,
+    ) -> Result<SeriesOutput, GpuError> {
         let (params, steps, window) = (&case.params, case.steps, case.window);
         let record_every = case.record_every.unwrap_or(0);
         let mut packed = pack::<R>(params, &case.initial, case.max_compression, 0, 0)?;
