@@ -11,7 +11,7 @@ use drumdrive::integration::{
 use drumdrive::output::parquet::read_table;
 use drumdrive::scenario::Scenario;
 use drumdrive::stats::window::{Extreme, StatRecord};
-use drumdrive::study::compare::validate;
+use drumdrive::study::compare::compare_backends;
 use drumdrive::study::directory::StudyDir;
 use drumdrive::study::execute::{run, StudyOptions};
 use drumdrive::study::plan::StudyPlan;
@@ -172,13 +172,13 @@ fn a_sharded_canned_study_summarizes_like_the_whole() {
 #[test]
 fn validate_compares_any_two_backends() {
     let plan = StudyPlan::new(&scenario(6)).unwrap();
-    let same = validate(&plan, 6, &Canned, &Canned).unwrap();
+    let same = compare_backends(&plan, 6, &Canned, &Canned).unwrap();
     assert!(same.passed(), "a backend agrees with itself");
     assert!(same
         .lines
         .iter()
         .any(|l| l.statistic == "peak_sp_force_n" && l.compared == 5));
     // The canned numbers are not the drivetrain's: the CPU reference disagrees with them.
-    let other = validate(&plan, 6, &CpuBackend, &Canned).unwrap();
+    let other = compare_backends(&plan, 6, &CpuBackend, &Canned).unwrap();
     assert!(!other.passed());
 }

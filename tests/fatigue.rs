@@ -2,6 +2,9 @@
 //! four-point implementation, stop/resume, the residue bound, engagement tracking, tooth and
 //! shaft damage against closed forms, and the `[fatigue]` scenario section.
 
+mod common;
+
+use common::assert_rel;
 use drumdrive::fatigue::engagement::{Engagement, EngagementTracker, MeshTeeth};
 use drumdrive::fatigue::flanks::{StageTeeth, ToothGroup, ToothLoads};
 use drumdrive::fatigue::histogram::{Cell, CycleHistogram};
@@ -20,14 +23,6 @@ use drumdrive::scenario::Scenario;
 use drumdrive::stats::window::Window;
 use std::collections::BTreeMap;
 use std::path::Path;
-
-fn assert_rel(got: f64, want: f64, tol: f64, what: &str) {
-    let err = ((got - want) / want).abs();
-    assert!(
-        err <= tol,
-        "{what}: got {got:e}, want {want:e}, rel. error {err:e} > {tol:e}"
-    );
-}
 
 // ---------------------------------------------------------------------------------------------
 // A plain rainflow count, written independently of the streaming one: turning points first

@@ -160,7 +160,9 @@ fn metadata_lands_in_the_parquet_footer() {
     write_table(&path, sample_table(), &metadata(), false).unwrap();
 
     let read = read_table(&path).unwrap();
-    let expected: std::collections::BTreeMap<String, String> = metadata().into_iter().collect();
+    // The caller's keys, and the schema version every file carries.
+    let mut expected: std::collections::BTreeMap<String, String> = metadata().into_iter().collect();
+    expected.insert("drumdrive.schema_version".into(), "1".into());
     assert_eq!(read.metadata(), &expected);
 
     // Straight from the Parquet footer, as pyarrow or DuckDB see it.

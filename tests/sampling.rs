@@ -1,8 +1,11 @@
 //! Tests of `drumdrive::sampling`: known answers, reproducibility, and the statistics of the
 //! samples (moments within 4 standard errors, Kolmogorov–Smirnov below the 1 % critical value).
 
+mod common;
+
 use std::collections::HashSet;
 
+use common::assert_rel;
 use drumdrive::sampling::lhs::latin_uniform;
 use drumdrive::sampling::normal;
 use drumdrive::sampling::permutation::permute;
@@ -13,14 +16,6 @@ use drumdrive::sampling::{Distribution, Stream};
 /// Draws per statistical check.
 const N: usize = 20_000;
 const SEED: u64 = 20_240_611;
-
-fn assert_rel(got: f64, want: f64, tol: f64, what: &str) {
-    let err = ((got - want) / want).abs();
-    assert!(
-        err <= tol,
-        "{what}: got {got:e}, want {want:e}, rel. error {err:e} > {tol:e}"
-    );
-}
 
 // ---------------------------------------------------------------------------------------------
 // Philox and streams

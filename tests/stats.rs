@@ -1,20 +1,15 @@
 //! Tests of `drumdrive::stats` against hand computations and high-precision references
 //! (mpmath at 40-60 digits where stated).
 
+mod common;
+
+use common::assert_rel;
 use drumdrive::stats::beta::{inverse_regularized_beta, ln_beta, regularized_beta};
 use drumdrive::stats::binomial::{binomial_cdf, binomial_sf, clopper_pearson, quantile_interval};
 use drumdrive::stats::quantile::quantile_sorted;
 use drumdrive::stats::sample::compensated_sum;
 use drumdrive::stats::student_t::student_t_quantile;
 use drumdrive::stats::Summary;
-
-fn assert_rel(got: f64, want: f64, tol: f64, what: &str) {
-    let err = ((got - want) / want).abs();
-    assert!(
-        err <= tol,
-        "{what}: got {got:e}, want {want:e}, rel. error {err:e} > {tol:e}"
-    );
-}
 
 // ---------------------------------------------------------------------------------------------
 // Type-7 quantiles

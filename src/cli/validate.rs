@@ -1,12 +1,12 @@
 //! `drumdrive validate SCENARIO [--instances N] [--precision f32|f64] [--out FILE]`: the
-//! library's [`crate::study::compare::validate`] of the GPU against the CPU reference,
+//! library's [`crate::study::compare::compare_backends`] of the GPU against the CPU reference,
 //! printed; exit 0 pass, 1 tolerance failure, 2 adapter or device error.
 
 use crate::backends::cpu::CpuBackend;
 use crate::backends::{select, Backend, BackendChoice, BackendKind};
 use crate::integration::Precision;
 use crate::output::parquet::write_table;
-use crate::study::compare::{table, validate as compare_backends, Line, ValidateError};
+use crate::study::compare::{compare_backends, table, Line, ValidateError};
 use crate::study::execute::study_scenario;
 use crate::study::plan::StudyPlan;
 use std::path::Path;

@@ -266,22 +266,6 @@ impl InstanceStats {
     pub fn steady(&self) -> Option<Steady> {
         self.steady_sums.means()
     }
-
-    /// Steady motor speed minus the minimum in the window, rad/s.
-    pub fn motor_speed_drop(&self) -> Option<f64> {
-        Some(self.steady()?.motor_speed - self.min_motor_speed?.value)
-    }
-
-    /// Steady drum speed minus the minimum in the window, rad/s.
-    pub fn drum_speed_drop(&self) -> Option<f64> {
-        Some(self.steady()?.drum_speed - self.min_drum_speed?.value)
-    }
-
-    /// Steps from the first step at the motor-speed minimum to recovery within 10 % of the
-    /// drop; `None` when censored (not recovered by the window's end) or without reference.
-    pub fn motor_recovery_steps(&self) -> Option<i64> {
-        Some(self.recovery_step? - self.min_motor_speed?.step)
-    }
 }
 
 /// The statistics of one completed instance as plain values: what a study row holds. The CPU
@@ -311,11 +295,54 @@ pub struct StatRecord {
     pub stall_step: Option<i64>,
 }
 
+/// The statistics derived from the accumulated ones, by one rule for both backends
+/// (MODEL.md §9): a speed drop is the steady mean before the window minus the window's
+/// minimum; the motor's recovery counts the steps from the first step at its minimum to the
+/// first step back within 10 % of the drop; a drop without recovery by the window's end is
+/// censored. Means and minima may be absolute (CPU) or deviations from one reference (GPU):
+/// the reference cancels in the difference.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Derived {
+    pub motor_speed_drop: Option<f64>,
+    pub drum_speed_drop: Option<f64>,
+    pub motor_recovery_steps: Option<i64>,
+    pub recovery_censored: bool,
+}
+
+impl Derived {
+    /// From the steady means and window minima of the motor and drum speeds (each `None`
+    /// when there is none), the motor minimum's step and the recovery step.
+    pub fn new(
+        motor: (Option<f64>, Option<f64>),
+        drum: (Option<f64>, Option<f64>),
+        min_motor_step: Option<i64>,
+        recovery_step: Option<i64>,
+    ) -> Derived {
+        let drop = |(steady, min): (Option<f64>, Option<f64>)| Some(steady? - min?);
+        let motor_speed_drop = drop(motor);
+        let motor_recovery_steps = Some(recovery_step? - min_motor_step?);
+        Derived {
+            motor_speed_drop,
+            drum_speed_drop: drop(drum),
+            motor_recovery_steps,
+            recovery_censored: motor_speed_drop.is_some() && motor_recovery_steps.is_none(),
+        }
+    }
+}
+
 impl InstanceStats {
     /// The values of the statistics.
     pub fn finish(&self) -> StatRecord {
+        let steady = self.steady();
+        let min = |e: Option<Extreme>| e.map(|e| e.value);
+        let d = Derived::new(
+            (steady.map(|s| s.motor_speed), min(self.min_motor_speed)),
+            (steady.map(|s| s.drum_speed), min(self.min_drum_speed)),
+            self.min_motor_speed.map(|e| e.step),
+            self.recovery_step,
+        );
         StatRecord {
-            steady: self.steady(),
+            steady,
             peak_sp: self.peak_sp,
             peak_pr: self.peak_pr,
             min_motor_speed: self.min_motor_speed,
@@ -324,13 +351,34 @@ impl InstanceStats {
             peak_sun_torque: self.peak_sun_torque,
             peak_current_amp: self.peak_current_amp,
             peak_isd: self.peak_isd,
-            motor_speed_drop: self.motor_speed_drop(),
-            drum_speed_drop: self.drum_speed_drop(),
-            motor_recovery_steps: self.motor_recovery_steps(),
-            recovery_censored: self.motor_speed_drop().is_some() && self.motor_recovery_steps().is_none(),
+            motor_speed_drop: d.motor_speed_drop,
+            drum_speed_drop: d.drum_speed_drop,
+            motor_recovery_steps: d.motor_recovery_steps,
+            recovery_censored: d.recovery_censored,
             separations_sp: self.separations_sp,
             separations_pr: self.separations_pr,
             stall_step: self.stall_step,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Derived;
+
+    #[test]
+    fn derived_statistics_follow_one_rule_in_either_frame() {
+        // Absolute speeds (the CPU) and deviations from a reference of 150 rad/s (the GPU).
+        let cpu = Derived::new((Some(155.0), Some(150.0)), (Some(3.5), Some(3.0)), Some(40), Some(90));
+        let gpu = Derived::new((Some(5.0), Some(0.0)), (Some(0.5), Some(0.0)), Some(40), Some(90));
+        assert_eq!(cpu, gpu);
+        assert_eq!(cpu.motor_speed_drop, Some(5.0));
+        assert_eq!(cpu.motor_recovery_steps, Some(50));
+        assert!(!cpu.recovery_censored);
+        let censored = Derived::new((Some(155.0), Some(150.0)), (None, None), Some(40), None);
+        assert!(censored.recovery_censored && censored.drum_speed_drop.is_none());
+        let no_reference = Derived::new((None, Some(150.0)), (None, Some(3.0)), Some(40), None);
+        assert_eq!(no_reference.motor_speed_drop, None);
+        assert!(!no_reference.recovery_censored, "no drop, nothing to censor");
     }
 }

@@ -346,7 +346,7 @@ pub fn checks_for(candidate: Precision, inputs: &[InstanceInputs]) -> Vec<Check>
 /// `drumdrive validate`: instances `0…instances−1` of `plan` on `reference` (the CPU) and
 /// on `candidate`, compared statistic by statistic ([`checks_for`]; with fatigue, also the
 /// damages and total cycles, [`fatigue_lines`]). Batches run on the current rayon pool.
-pub fn validate(
+pub fn compare_backends(
     plan: &StudyPlan,
     instances: u64,
     reference: &dyn Backend,

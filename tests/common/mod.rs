@@ -1,4 +1,5 @@
-//! Shared test fixtures: the MODEL.md §7 baseline design; running the `drumdrive` binary.
+//! Shared test fixtures: the MODEL.md §7 baseline design; running the `drumdrive` binary;
+//! the relative-error assertion of the numerical tests.
 #![allow(dead_code)]
 
 use drumdrive::model::design::*;
@@ -114,4 +115,13 @@ pub fn drumdrive_ok(args: &[&str]) -> std::process::Output {
         String::from_utf8_lossy(&out.stderr)
     );
     out
+}
+
+/// Asserts `|got − want| ≤ tol·|want|`, naming `what` and both values.
+pub fn assert_rel(got: f64, want: f64, tol: f64, what: &str) {
+    let err = ((got - want) / want).abs();
+    assert!(
+        err <= tol,
+        "{what}: got {got:e}, want {want:e}, rel. error {err:e} > {tol:e}"
+    );
 }

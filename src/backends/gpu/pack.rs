@@ -11,7 +11,7 @@ use crate::model::motor::{Motor, MotorLaw as CpuMotorLaw, SteadyLaw};
 use crate::model::params::Params;
 use crate::model::planetary::MAX_PLANETS;
 use crate::model::state::{Layout, State, OMEGA_C, PHI};
-use crate::stats::window::{Extreme as CpuExtreme, StatRecord, Steady};
+use crate::stats::window::{Derived, Extreme as CpuExtreme, StatRecord, Steady};
 
 /// One instance packed for the GPU, with what its loops are bounded by.
 pub struct Packed<R: GpuReal> {
@@ -339,11 +339,15 @@ pub fn stat_record<R: GpuReal>(a: &Accumulator<R>, r: &StatReference<R>) -> Stat
         isd: mean(s.isd, r.isd),
     });
     // Drops from the deviations themselves: the reference cancels.
-    let drop =
-        |sum: R, min: &Extreme<R>| (a.steady_count > 0 && min.step != NONE).then(|| sum.f64() / n - min.value.f64());
-    let motor_speed_drop = drop(s.motor_speed, &a.min_motor_speed);
-    let recovery = (a.recovery_step != NONE && a.min_motor_speed.step != NONE)
-        .then(|| a.recovery_step as i64 - a.min_motor_speed.step as i64);
+    let deviation = |sum: R| (a.steady_count > 0).then(|| sum.f64() / n);
+    let min = |e: &Extreme<R>| (e.step != NONE).then(|| e.value.f64());
+    let step = |k: u32| (k != NONE).then_some(k as i64);
+    let d = Derived::new(
+        (deviation(s.motor_speed), min(&a.min_motor_speed)),
+        (deviation(s.drum_speed), min(&a.min_drum_speed)),
+        step(a.min_motor_speed.step),
+        step(a.recovery_step),
+    );
     StatRecord {
         steady,
         peak_sp: extreme(&a.peak_sp, zero),
@@ -354,12 +358,12 @@ pub fn stat_record<R: GpuReal>(a: &Accumulator<R>, r: &StatReference<R>) -> Stat
         peak_sun_torque: extreme(&a.peak_sun_torque, zero),
         peak_current_amp: extreme(&a.peak_current_amp, zero),
         peak_isd: extreme(&a.peak_isd, zero),
-        motor_speed_drop,
-        drum_speed_drop: drop(s.drum_speed, &a.min_drum_speed),
-        motor_recovery_steps: recovery,
-        recovery_censored: motor_speed_drop.is_some() && recovery.is_none(),
+        motor_speed_drop: d.motor_speed_drop,
+        drum_speed_drop: d.drum_speed_drop,
+        motor_recovery_steps: d.motor_recovery_steps,
+        recovery_censored: d.recovery_censored,
         separations_sp: a.separations_sp as u64,
         separations_pr: a.separations_pr as u64,
-        stall_step: (a.stall_step != NONE).then_some(a.stall_step as i64),
+        stall_step: step(a.stall_step),
     }
 }
