@@ -9,7 +9,6 @@ pub mod cli;
 pub mod fatigue;
 pub mod model;
 pub mod output;
-pub mod run;
 pub mod sampling;
 pub mod scenario;
 pub mod stats;

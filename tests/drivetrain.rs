@@ -2,12 +2,12 @@
 
 mod common;
 
+use drumdrive::backends::cpu::run::{run_case, Case};
 use drumdrive::backends::cpu::Integrator;
 use drumdrive::model::design::{MotorModel, StiffnessModel};
 use drumdrive::model::initial::{loaded, synchronous};
 use drumdrive::model::params::Params;
 use drumdrive::model::state::{Layout, QD, QM, QP, QR, QS};
-use drumdrive::run::{run_case, Case};
 use drumdrive::stats::window::Window;
 
 /// Mean stiffness, zero errors, no pulse.

@@ -5,6 +5,7 @@
 
 mod common;
 
+use drumdrive::backends::cpu::run::{run_case, Case, Fate};
 use drumdrive::backends::cpu::Integrator;
 use drumdrive::backends::gpu::budget::LoopBounds;
 use drumdrive::backends::gpu::layout::SignalControl;
@@ -25,7 +26,6 @@ use drumdrive::model::design::{Design, MotorModel, PulseDesign, StiffnessModel, 
 use drumdrive::model::initial::{initial_state, Start};
 use drumdrive::model::teeth::ToothRecords;
 use drumdrive::output::spectra_table::SpectraTotals;
-use drumdrive::run::{run_case, Case, Fate};
 use drumdrive::stats::window::{StatRecord, Window};
 use drumdrive::study::inputs::InstanceInputs;
 use drumdrive::study::outcome::{instance_params, run_instance, InstanceFate, InstanceResult, Integration};

@@ -1,8 +1,8 @@
 //! The paper's qualitative picture (MODEL.md §8) on the shipped paper scenarios: the claims
 //! that hold with the baseline parameters, each with the number that shows it.
 
+use drumdrive::backends::cpu::run::{default_window, run_case, Case, RunOutput};
 use drumdrive::model::initial::initial_state;
-use drumdrive::run::{default_window, run_case, Case, RunOutput};
 use drumdrive::scenario::Scenario;
 use std::path::Path;
 

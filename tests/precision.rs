@@ -4,6 +4,7 @@
 
 mod common;
 
+use drumdrive::backends::cpu::run::{default_window, run_case, Case};
 use drumdrive::model::design::Design;
 use drumdrive::model::initial::synchronous;
 use drumdrive::model::load::StageTime;
@@ -11,7 +12,6 @@ use drumdrive::model::mesh::{evaluate as mesh, MeshPosition};
 use drumdrive::model::motor::MotorLaw;
 use drumdrive::model::params::Params;
 use drumdrive::model::state::Layout;
-use drumdrive::run::{default_window, run_case, Case};
 
 /// The paper-dynamic case (pulse at 1.0–1.1 s) run for 10 s: the peak is sought over
 /// 1.0–10 s, where the absolute angles of a naive formulation have grown tenfold.

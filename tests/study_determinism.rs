@@ -338,8 +338,8 @@ t_to = 0.04
         );
     }
     // And the nominal run's statistics equal an integration of the scenario's own design.
+    use drumdrive::backends::cpu::run::{run_case, Case};
     use drumdrive::model::initial::initial_state;
-    use drumdrive::run::{run_case, Case};
     use drumdrive::scenario::Scenario;
     use drumdrive::stats::window::Window;
     let s = Scenario::from_path(Path::new(&sc)).unwrap();

@@ -3,12 +3,12 @@
 use super::backend::Backend;
 use super::progress::steps_bar;
 use super::study;
+use crate::backends::cpu::run::{default_window, run_case, Case, Fate, DEFAULT_MAX_COMPRESSION};
 use crate::fatigue::record::{FatigueConfig, FatigueRecord};
 use crate::model::initial::initial_state;
 use crate::output::parquet::{write_table, Column, Table};
 use crate::output::spectra_table::SpectraTotals;
 use crate::output::timeseries::TimeSeries;
-use crate::run::{default_window, run_case, Case, Fate, DEFAULT_MAX_COMPRESSION};
 use crate::scenario::Scenario;
 use crate::stats::window::{Extreme, StatRecord, Window};
 use crate::study::outcome::integrate_instance;

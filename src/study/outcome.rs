@@ -2,12 +2,12 @@
 //! (per-instance statistics on end-of-step states of the window, no time series).
 
 use super::inputs::InstanceInputs;
+use crate::backends::cpu::run::{run_case, Case, Fate, RunOutput};
 use crate::backends::cpu::RunError;
 use crate::fatigue::record::{FatigueConfig, FatigueRecord};
 use crate::model::initial::{initial_state, Start};
 use crate::model::params::Params;
 use crate::model::real::Real;
-use crate::run::{run_case, Case, Fate, RunOutput};
 use crate::stats::window::{StatRecord, Window};
 
 /// How an instance ended.

@@ -2,6 +2,7 @@
 //! and f64 (the reference runs f64).
 
 pub mod integrator;
+pub mod run;
 pub mod step;
 
 pub use integrator::{Integrator, RunError};
