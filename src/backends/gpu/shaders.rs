@@ -1,44 +1,51 @@
 //! The WGSL source: the files of `shaders/`, each the twin of a Rust file of the CPU
-//! reference, concatenated in dependency order into one module, in f32 or (with `alias real`
-//! swapped) in f64; its hash for output metadata; naga validation.
+//! reference at the mirrored path (`shaders/model/rhs.wgsl` ↔ `src/model/rhs.rs`,
+//! `shaders/backends/` ↔ `src/backends/cpu/`), concatenated in dependency order into one
+//! module, in f32 or (with `alias real` swapped) in f64; its hash for output metadata; naga
+//! validation.
+
+/// A shader file of the table: its path under `shaders/` (mirroring its CPU twin's path
+/// under `src/`) and its text.
+macro_rules! shader {
+    ($path:literal) => {
+        ($path, include_str!(concat!("../../../shaders/", $path)))
+    };
+}
 
 /// The shader files in the order they are concatenated: each uses only what comes before.
 pub const SHADER_FILES: [(&str, &str); 16] = [
-    ("real.wgsl", include_str!("../../../shaders/real.wgsl")),
-    ("params.wgsl", include_str!("../../../shaders/params.wgsl")),
-    ("state.wgsl", include_str!("../../../shaders/state.wgsl")),
-    ("motor.wgsl", include_str!("../../../shaders/motor.wgsl")),
-    ("mesh.wgsl", include_str!("../../../shaders/mesh.wgsl")),
-    ("load.wgsl", include_str!("../../../shaders/load.wgsl")),
-    ("rhs.wgsl", include_str!("../../../shaders/rhs.wgsl")),
-    ("observe.wgsl", include_str!("../../../shaders/observe.wgsl")),
-    ("instance.wgsl", include_str!("../../../shaders/instance.wgsl")),
-    ("levels.wgsl", include_str!("../../../shaders/levels.wgsl")),
-    ("rainflow.wgsl", include_str!("../../../shaders/rainflow.wgsl")),
-    ("engagement.wgsl", include_str!("../../../shaders/engagement.wgsl")),
-    ("sn.wgsl", include_str!("../../../shaders/sn.wgsl")),
-    ("teeth.wgsl", include_str!("../../../shaders/teeth.wgsl")),
-    ("fatigue.wgsl", include_str!("../../../shaders/fatigue.wgsl")),
-    ("step.wgsl", include_str!("../../../shaders/step.wgsl")),
+    shader!("model/real.wgsl"),
+    shader!("model/params.wgsl"),
+    shader!("model/state.wgsl"),
+    shader!("model/motor.wgsl"),
+    shader!("model/mesh.wgsl"),
+    shader!("model/load.wgsl"),
+    shader!("model/rhs.wgsl"),
+    shader!("model/observe.wgsl"),
+    shader!("stats/window.wgsl"),
+    shader!("fatigue/levels.wgsl"),
+    shader!("fatigue/rainflow.wgsl"),
+    shader!("fatigue/engagement.wgsl"),
+    shader!("fatigue/sn.wgsl"),
+    shader!("fatigue/flanks.wgsl"),
+    shader!("fatigue/record.wgsl"),
+    shader!("backends/step.wgsl"),
 ];
 
-/// The compute entry point (`shaders/step.wgsl`).
+/// The compute entry point (`shaders/backends/step.wgsl`).
 pub const ENTRY_POINT: &str = "advance";
 
 /// The pipeline constant that switches the fatigue counts on (`override FATIGUE` in
-/// `shaders/step.wgsl`; 0 or 1).
+/// `shaders/backends/step.wgsl`; 0 or 1).
 pub const FATIGUE_CONSTANT: &str = "FATIGUE";
 
 /// The rainflow test kernel's module: the precision, the quantiser, the rainflow counter and
-/// the kernel (`shaders/rainflow_signal.wgsl`), in f32.
+/// the kernel (`shaders/tests/rainflow_signal.wgsl`), in f32.
 pub const SIGNAL_FILES: [(&str, &str); 4] = [
-    ("real.wgsl", include_str!("../../../shaders/real.wgsl")),
-    ("levels.wgsl", include_str!("../../../shaders/levels.wgsl")),
-    ("rainflow.wgsl", include_str!("../../../shaders/rainflow.wgsl")),
-    (
-        "rainflow_signal.wgsl",
-        include_str!("../../../shaders/rainflow_signal.wgsl"),
-    ),
+    shader!("model/real.wgsl"),
+    shader!("fatigue/levels.wgsl"),
+    shader!("fatigue/rainflow.wgsl"),
+    shader!("tests/rainflow_signal.wgsl"),
 ];
 
 /// The rainflow test kernel's entry point.
@@ -48,7 +55,7 @@ pub const SIGNAL_ENTRY_POINT: &str = "count_signal";
 pub fn signal_source() -> String {
     SIGNAL_FILES
         .iter()
-        .map(|(name, text)| format!("// ---- shaders/{name} ----\n{text}\n"))
+        .map(|(path, text)| format!("// ---- shaders/{path} ----\n{text}\n"))
         .collect()
 }
 
@@ -66,8 +73,8 @@ const ALIAS_F64: &str = "alias real = f64;";
 /// The first `files` shader files of [`SHADER_FILES`] concatenated, in `precision`.
 pub fn assembled_prefix(precision: Precision, files: usize) -> String {
     let mut out = String::new();
-    for (name, text) in &SHADER_FILES[..files] {
-        out.push_str(&format!("// ---- shaders/{name} ----\n"));
+    for (path, text) in &SHADER_FILES[..files] {
+        out.push_str(&format!("// ---- shaders/{path} ----\n"));
         out.push_str(text);
         out.push('\n');
     }

@@ -1,9 +1,10 @@
-// CPU twin: `RainflowCounter::record` (src/fatigue/rainflow.rs) over stored f32 samples: a
-// test kernel, assembled after real.wgsl, levels.wgsl and rainflow.wgsl into a module of its
-// own (`shaders::signal_source`). One invocation per signal quantises and counts the samples
-// `first .. first + count` of its signal, resuming from the residue the previous dispatch
-// left; the host ends the count (`Rainflow::finish`). `tests/gpu.rs` feeds the same samples
-// to the CPU twin and expects identical levels, histograms and clamp counts.
+// CPU twin: src/fatigue/rainflow.rs (`RainflowCounter::record`) over stored f32 samples: a
+// test kernel, assembled after model/real.wgsl, fatigue/levels.wgsl and fatigue/rainflow.wgsl
+// into a module of its own (`shaders::signal_source`). One invocation per signal quantises
+// and counts the samples `first .. first + count` of its signal, resuming from the residue
+// the previous dispatch left; the host ends the count (`Rainflow::finish`). `tests/gpu.rs`
+// feeds the same samples to the CPU twin and expects identical levels, histograms and clamp
+// counts.
 
 /// One dispatch of the test kernel.
 struct SignalControl {

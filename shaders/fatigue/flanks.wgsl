@@ -1,4 +1,4 @@
-// CPU twin: src/fatigue/teeth.rs — tooth load spectra and tooth damage from engagements
+// CPU twin: src/fatigue/flanks.rs — tooth load spectra and tooth damage from engagements
 // (issue: fatigue spectra, items 2 and 3). Every engagement counts one peak on its flank's
 // row of the chunk's histogram (the host pools or lists the rows) and, with S–N data, adds
 // its damage to the flank's Miner sums: pulsating bending of sun and ring teeth, contact of

@@ -1,4 +1,4 @@
-// CPU twin: src/stats/instance.rs — per-instance statistics, accumulated step by step on
+// CPU twin: src/stats/window.rs — per-instance statistics, accumulated step by step on
 // end-of-step states (MODEL.md §9): peaks, minima, the steady reference before the window,
 // recovery, separations and stall. Sums are of deviations from `StatReference` (the speeds
 // and extremes of speed too), so that no f32 sum meets ~155 rad/s; the host adds the

@@ -1,4 +1,4 @@
-// CPU twin: src/fatigue/instance.rs — one instance's fatigue accumulators, fed with every
+// CPU twin: src/fatigue/record.rs — one instance's fatigue accumulators, fed with every
 // end-of-step state (issue: fatigue spectra, items 1–3 and 5). Rainflow counts take the
 // states `n_from ..= n_to` of the fatigue window; engagement trackers take every state from
 // the first on, and an engagement counts when it ends at a state `n_from < n ≤ n_to`.

@@ -29,7 +29,7 @@ struct Control {
     pad: u32,
 }
 
-/// Whether this pipeline counts fatigue (`fatigue.wgsl`). A pipeline constant rather than a
+/// Whether this pipeline counts fatigue (`shaders/fatigue/record.wgsl`). A pipeline constant rather than a
 /// uniform: lavapipe runs a branch no lane takes with every lane masked off, each of its
 /// loops for one pass, so a uniform switch would spend the fatigue code's loop passes (and
 /// time) in every run without it.
