@@ -13,7 +13,7 @@ macro_rules! shader {
 }
 
 /// The shader files in the order they are concatenated: each uses only what comes before.
-pub const SHADER_FILES: [(&str, &str); 16] = [
+pub const SHADER_FILES: [(&str, &str); 17] = [
     shader!("model/real.wgsl"),
     shader!("model/params.wgsl"),
     shader!("model/state.wgsl"),
@@ -30,13 +30,14 @@ pub const SHADER_FILES: [(&str, &str); 16] = [
     shader!("fatigue/flanks.wgsl"),
     shader!("fatigue/record.wgsl"),
     shader!("backends/step.wgsl"),
+    shader!("backends/run.wgsl"),
 ];
 
-/// The compute entry point (`shaders/backends/step.wgsl`).
+/// The compute entry point (`shaders/backends/run.wgsl`).
 pub const ENTRY_POINT: &str = "advance";
 
 /// The pipeline constant that switches the fatigue counts on (`override FATIGUE` in
-/// `shaders/backends/step.wgsl`; 0 or 1).
+/// `shaders/backends/run.wgsl`; 0 or 1).
 pub const FATIGUE_CONSTANT: &str = "FATIGUE";
 
 /// The rainflow test kernel's module: the precision, the quantiser, the rainflow counter and
