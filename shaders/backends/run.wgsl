@@ -89,9 +89,9 @@ fn budget_probe() -> bool {
 /// Advances instance `id` by up to `control.steps_per_dispatch` steps, not past
 /// `control.n_stop`, recording every new state; flags divergence (non-finite state or a
 /// compression beyond the bound, at the state it occurs) and a short dispatch (the step guard).
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP_SIZE)
 fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = id.x + id.y * groups.x * 64u;
+    let i = id.x + id.y * groups.x * WORKGROUP_SIZE;
     if (i >= control.count) {
         return;
     }

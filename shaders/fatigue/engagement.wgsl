@@ -12,7 +12,7 @@ struct EngagementTrack {
     // Bit j: pair j (entered at `cycle − j`) was in the zone.
     in_zone: u32,
     // Peak end-of-step force of pair j so far, N (≥ 0).
-    peak: array<real, 4>,
+    peak: array<real, MAX_PAIRS>,
 }
 
 /// `bits` of pairs moved by `shift` places: bit j of the result is bit j − shift of `bits`,

@@ -7,12 +7,8 @@
 // waiting count half a cycle, and the worst flank of each column is taken there.
 //
 // Flank slots of a group: sun teeth 0…zs−1, planet teeth `planet·zp + tooth`, ring teeth
-// 0…zr−1. Groups in `ToothGroup::ALL` order: sun, planet sun flank, planet ring flank, ring.
-
-const GROUP_SUN: u32 = 0u;
-const GROUP_PLANET_SUN: u32 = 1u;
-const GROUP_PLANET_RING: u32 = 2u;
-const GROUP_RING: u32 = 3u;
+// 0…zr−1. Groups in `ToothGroup::ALL` order: GROUP_SUN, GROUP_PLANET_SUN (planet sun
+// flank), GROUP_PLANET_RING (planet ring flank), GROUP_RING.
 
 /// What the tooth accounting of a chunk needs (part of `FatigueControl`).
 struct ToothControl {
@@ -35,13 +31,13 @@ struct ToothControl {
 fn group_first(p: InstanceParams, g: u32) -> u32 {
     let planet_flanks = p.planets * p.zp;
     switch g {
-        case 0u: {
+        case GROUP_SUN: {
             return 0u;
         }
-        case 1u: {
+        case GROUP_PLANET_SUN: {
             return p.zs;
         }
-        case 2u: {
+        case GROUP_PLANET_RING: {
             return p.zs + planet_flanks;
         }
         default: {

@@ -35,13 +35,13 @@ struct FatigueControl {
 struct FatigueAcc {
     // Miner sums of the sun and drum shafts' closed cycles (the host adds the residue's).
     shaft_damage: array<real, 2>,
-    tracks_sp: array<EngagementTrack, 8>,
-    tracks_pr: array<EngagementTrack, 8>,
+    tracks_sp: array<EngagementTrack, MAX_PLANETS>,
+    tracks_pr: array<EngagementTrack, MAX_PLANETS>,
     // Points in each signal's residue stack.
-    residue_len: array<u32, 18>,
+    residue_len: array<u32, MAX_SIGNALS>,
     // Samples outside the range, per signal; peaks above it, per tooth group.
-    clamped: array<u32, 18>,
-    tooth_clamped: array<u32, 4>,
+    clamped: array<u32, MAX_SIGNALS>,
+    tooth_clamped: array<u32, TOOTH_GROUPS>,
 }
 
 @group(0) @binding(7) var<uniform> fatigue_control: FatigueControl;

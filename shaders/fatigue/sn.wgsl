@@ -4,11 +4,8 @@
 // f64 pow): a relative error of about k·2⁻²⁴, far inside what `validate` allows. Shaft damage
 // needs no power here: the host tabulates it per histogram cell (`cell_damage`).
 
-const MINER_ORIGINAL: u32 = 0u;
-const MINER_ELEMENTARY: u32 = 1u;
-const MINER_HAIBACH: u32 = 2u;
-
-/// `SnCurve`: slope k, cycles and stress (Pa) at the knee, the rule below it.
+/// `SnCurve`: slope k, cycles and stress (Pa) at the knee, the rule below it (MINER_ORIGINAL,
+/// MINER_ELEMENTARY or MINER_HAIBACH).
 struct SnCurve {
     k: f32,
     n_knee: f32,

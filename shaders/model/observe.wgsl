@@ -53,8 +53,8 @@ struct ObservationRow {
     isd: real,
     isq: real,
     pad: real,
-    sp: array<real, 8>,
-    pr: array<real, 8>,
+    sp: array<real, MAX_PLANETS>,
+    pr: array<real, MAX_PLANETS>,
 }
 
 /// The row of an observation and its mesh forces (unused planet slots hold zero forces).

@@ -36,8 +36,9 @@ struct Mechanics {
     two_pi_zr: real,
 }
 
-/// `MotorLaw` of the circuit (kind 0), Kloss (kind 1) or d-q (kind 2) motor (MODEL.md §1),
-/// with the circuit constants the circuit motor's currents need; `Motor` in motor.rs.
+/// `MotorLaw` of the circuit, Kloss or d-q motor (`kind` MOTOR_CIRCUIT, MOTOR_KLOSS or
+/// MOTOR_DQ; MODEL.md §1), with the circuit constants the circuit motor's currents need;
+/// `Motor` in motor.rs.
 struct MotorLaw {
     // Synchronous speed ωs, rad/s.
     omega_s: real,
@@ -67,10 +68,6 @@ struct MotorLaw {
     kind: u32,
     has_currents: u32,
 }
-
-const MOTOR_CIRCUIT: u32 = 0u;
-const MOTOR_KLOSS: u32 = 1u;
-const MOTOR_DQ: u32 = 2u;
 
 /// One mesh kind, shared by its N meshes (MODEL.md §2); `MeshLaw` in mesh.rs.
 struct MeshLaw {
@@ -132,15 +129,15 @@ struct InstanceParams {
     load: LoadLaw,
     reference: StatReference,
     // Mesh phases γsn, γrn, mesh cycles (MODEL.md §3).
-    gamma_s: array<real, 8>,
-    gamma_r: array<real, 8>,
+    gamma_s: array<real, MAX_PLANETS>,
+    gamma_r: array<real, MAX_PLANETS>,
     // Divergence bound on every compression, m.
     max_compression: real,
     // Time step, s.
     dt: real,
     // Tooth offsets (Phasing): sun at the sun mesh, ring at the ring mesh, planet at the ring mesh.
-    sun_offset: array<i32, 8>,
-    ring_offset: array<i32, 8>,
+    sun_offset: array<i32, MAX_PLANETS>,
+    ring_offset: array<i32, MAX_PLANETS>,
     planet_ring_offset: i32,
     planets: u32,
     zs: u32,

@@ -20,8 +20,8 @@ struct Eval {
     // ΣFE and ΣFI over planets 1…N in order, N.
     sum_sp: real,
     sum_pr: real,
-    sp: array<MeshState, 8>,
-    pr: array<MeshState, 8>,
+    sp: array<MeshState, MAX_PLANETS>,
+    pr: array<MeshState, MAX_PLANETS>,
     deriv: Vector,
 }
 
@@ -79,11 +79,11 @@ fn evaluate(p: InstanceParams, phi_int: i32, y_in: Vector, time: StageTime, curs
     }
 
     // Meshes (MODEL.md §2, §3, §6).
-    var sp: array<MeshState, 8>;
-    var pr: array<MeshState, 8>;
+    var sp: array<MeshState, MAX_PLANETS>;
+    var pr: array<MeshState, MAX_PLANETS>;
     var sum_e = real(0);
     var sum_i = real(0);
-    var planet_torque: array<real, 8>;
+    var planet_torque: array<real, MAX_PLANETS>;
     let y_phi = component(&y, PHI);
     let sun_base = p.teeth_base;
     let ring_base = sun_base + p.zs;

@@ -3,20 +3,9 @@
 // (`Layout { planets: 8 }` on the host), padded to 32 components, so that every index is a
 // constant and the whole vector moves as eight vec4s without a loop.
 
-/// Index of frac(Φ), mesh cycles.
-const PHI: u32 = 0u;
-/// Index of the carrier speed ωc, rad/s.
-const OMEGA_C: u32 = 1u;
-/// First deviation; deviations are ordered motor, sun, ring, drum, planets 1…8.
-const Q0: u32 = 2u;
-const QM: u32 = 0u;
-const QS: u32 = 1u;
-const QR: u32 = 2u;
-const QD: u32 = 3u;
-const QP: u32 = 4u;
-/// Most planets; number of deviations 4 + MAX_PLANETS.
-const MAX_PLANETS: u32 = 8u;
-const NQ: u32 = 12u;
+// The indices PHI (frac(Φ)), OMEGA_C (ωc) and Q0 (the first deviation), the offsets QM, QS,
+// QR, QD, QP of the motor, sun, ring, drum and first planet among the deviations, and NQ, the
+// number of deviations 4 + MAX_PLANETS, are generated from src/model/state.rs.
 
 /// The state vector `[frac(Φ), ωc, q…, q̇…, ψsd, ψsq, ψrd, ψrq, 0, 0]` as eight vec4s.
 alias Vector = array<vec4<real>, 8>;
@@ -85,11 +74,6 @@ fn advance_phase(ph: Phase, delta: real) -> Phase {
     return Phase(ph.cycles + i32(carry_hi) - borrow, hi, lo);
 }
 
-const RUNNING: u32 = 0u;
-const DIVERGED: u32 = 1u;
-/// A dispatch ended before the steps it was asked for: the step guard fails the run.
-const SHORT: u32 = 2u;
-
 /// One instance's integration state between dispatches.
 struct InstanceState {
     y: Vector,
@@ -98,6 +82,8 @@ struct InstanceState {
     n: u32,
     // First pulse that may still act (`advance_cursor`).
     pulse_cursor: u32,
+    // RUNNING, DIVERGED, or SHORT: a dispatch ended before the steps it was asked for (the
+    // step guard fails the run).
     status: u32,
     // Dispatches this instance has run.
     dispatches: u32,

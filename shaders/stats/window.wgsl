@@ -4,9 +4,6 @@
 // and extremes of speed too), so that no f32 sum meets ~155 rad/s; the host adds the
 // reference back in f64. No statistic reduces across instances.
 
-/// No value yet (`None`): a step index no run reaches.
-const NONE: u32 = 0xffffffffu;
-
 /// The state indices statistics look at; `Window` (padded for the uniform layout).
 struct Window {
     n_pre: u32,
@@ -18,7 +15,7 @@ struct Window {
 /// A running maximum or minimum keeping the first step reaching it; `Extreme`.
 struct Extreme {
     value: real,
-    // NONE: no value yet.
+    // NONE (a step index no run reaches): no value yet.
     step: u32,
     // Planet (0-based) for mesh forces, 0 otherwise.
     index: u32,
@@ -64,8 +61,8 @@ struct Accumulator {
     stall_step: u32,
     // Whether the trackers hold a previous step.
     trackers_valid: u32,
-    trackers_sp: array<Tracker, 8>,
-    trackers_pr: array<Tracker, 8>,
+    trackers_sp: array<Tracker, MAX_PLANETS>,
+    trackers_pr: array<Tracker, MAX_PLANETS>,
 }
 
 /// `slot` with `value` at `step` if it is the first value or exceeds the kept one;

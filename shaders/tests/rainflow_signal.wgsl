@@ -30,7 +30,7 @@ struct SignalControl {
 @group(0) @binding(2) var<storage, read_write> signal_state: array<vec2<u32>>;
 @group(0) @binding(3) var<uniform> signal_control: SignalControl;
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP_SIZE)
 fn count_signal(@builtin(global_invocation_id) id: vec3<u32>) {
     let s = id.x;
     let c = signal_control;

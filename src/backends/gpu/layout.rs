@@ -3,6 +3,7 @@
 //! `tests/gpu.rs` checks every size and member offset against the assembled module by
 //! reflection ([`mismatches`]).
 
+use crate::model::planetary::MAX_PLANETS;
 use crate::model::real::Real;
 use bytemuck::Pod;
 use std::mem::{offset_of, size_of};
@@ -20,6 +21,10 @@ impl GpuReal for f32 {
 impl GpuReal for f64 {
     const WGSL: &'static str = "f64";
 }
+
+/// Invocations per workgroup of the entry points (`@workgroup_size(WORKGROUP_SIZE)` in the
+/// shaders).
+pub const WORKGROUP_SIZE: u32 = 64;
 
 /// A host struct's size and member offsets, bytes, and the name of its WGSL twin.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -144,7 +149,8 @@ gpu_struct! {
     }
 }
 
-/// `MotorLaw::kind` of the circuit motor (`MOTOR_CIRCUIT` in `shaders/params.wgsl`).
+/// `MotorLaw::kind` of the circuit motor. This and the other constants the shaders use by
+/// name are generated into every assembled module (`shaders::SHARED_CONSTANTS`).
 pub const MOTOR_CIRCUIT: u32 = 0;
 /// `MotorLaw::kind` of the Kloss motor.
 pub const MOTOR_KLOSS: u32 = 1;
@@ -254,11 +260,12 @@ gpu_struct! {
     }
 }
 
-/// `InstanceState::status` while integrating (`RUNNING` in `shaders/state.wgsl`).
+/// `InstanceState::status` while integrating (`RUNNING` in the shaders).
 pub const RUNNING: u32 = 0;
 /// `InstanceState::status` after divergence at state `n`.
 pub const DIVERGED: u32 = 1;
-/// `InstanceState::status` after a dispatch that ended early.
+/// `InstanceState::status` after a dispatch that ended before the steps it was asked for:
+/// the step guard fails the run.
 pub const SHORT: u32 = 2;
 
 gpu_struct! {
@@ -287,8 +294,8 @@ gpu_struct! {
     }
 }
 
-/// `Extreme::step` and the other step fields before any value (`NONE` in
-/// `shaders/instance.wgsl`).
+/// `Extreme::step` and the other step fields before any value (`NONE` in the shaders): a
+/// step index no run reaches.
 pub const NONE: u32 = u32::MAX;
 
 gpu_struct! {
@@ -398,7 +405,7 @@ gpu_struct! {
     }
 }
 
-/// `SnCurve::miner` of the original Miner rule (`MINER_ORIGINAL` in `shaders/sn.wgsl`).
+/// `SnCurve::miner` of the original Miner rule (`MINER_ORIGINAL` in the shaders).
 pub const MINER_ORIGINAL: u32 = 0;
 /// `SnCurve::miner` of the elementary Miner rule.
 pub const MINER_ELEMENTARY: u32 = 1;
@@ -456,8 +463,9 @@ gpu_struct! {
     }
 }
 
-/// Signals rainflow-counted per instance at most: `2·MAX_PLANETS + 2`.
-pub const MAX_SIGNALS: usize = 18;
+/// Signals rainflow-counted per instance at most: the mesh forces of every planet's two
+/// meshes and the two shaft torques.
+pub const MAX_SIGNALS: usize = 2 * MAX_PLANETS + 2;
 
 gpu_struct! {
     /// `shaders/fatigue.wgsl`: one instance's fatigue state between dispatches.
@@ -465,8 +473,8 @@ gpu_struct! {
         shaft_damage: [R; 2],
         tracks_sp: [EngagementTrack<R>; 8],
         tracks_pr: [EngagementTrack<R>; 8],
-        residue_len: [u32; 18],
-        clamped: [u32; 18],
+        residue_len: [u32; MAX_SIGNALS],
+        clamped: [u32; MAX_SIGNALS],
         tooth_clamped: [u32; 4],
     }
 }

@@ -1,12 +1,12 @@
 //! Rainflow counting of stored f32 signals on the GPU with the test kernel
-//! `shaders/rainflow_signal.wgsl`: the same quantiser and counter as the fatigue counts of a
-//! study, fed with given samples instead of integrated ones, so that a test can hold the WGSL
-//! twin to the CPU one sample for sample (issue: fatigue spectra, item 6).
+//! `shaders/tests/rainflow_signal.wgsl`: the same quantiser and counter as the fatigue counts
+//! of a study, fed with given samples instead of integrated ones, so that a test can hold the
+//! WGSL twin to the CPU one sample for sample (issue: fatigue spectra, item 6).
 
 use super::context::{read_buffer, GpuContext};
 use super::error::GpuError;
 use super::fatigue::{cells, gpu_levels, residue_points, stack_words};
-use super::layout::SignalControl;
+use super::layout::{SignalControl, WORKGROUP_SIZE};
 use super::shaders::{signal_source, SIGNAL_ENTRY_POINT};
 use crate::fatigue::histogram::CycleHistogram;
 use crate::fatigue::levels::Levels as CpuLevels;
@@ -116,7 +116,7 @@ pub fn count_signals(
             let mut pass = encoder.begin_compute_pass(&Default::default());
             pass.set_pipeline(&pipeline);
             pass.set_bind_group(0, &bind_group, &[]);
-            pass.dispatch_workgroups((n as u32).div_ceil(64), 1, 1);
+            pass.dispatch_workgroups((n as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
         }
         queue.submit([encoder.finish()]);
         first += per_dispatch as usize;
