@@ -170,6 +170,25 @@ pub const SHADER_FILES: [(&str, &str); 17] = [
 /// The compute entry point (`shaders/backends/run.wgsl`).
 pub const ENTRY_POINT: &str = "advance";
 
+/// The buffers of the [`ENTRY_POINT`] module, in binding order: (binding in group 0, the WGSL
+/// global bound there). The host binds one buffer per entry, in this order; a test holds the
+/// table to the bindings of the assembled module.
+pub const BINDINGS: [(u32, &str); 13] = [
+    (0, "instances"),
+    (1, "teeth"),
+    (2, "pulses"),
+    (3, "states"),
+    (4, "accumulators"),
+    (5, "control"),
+    (6, "rows"),
+    (7, "fatigue_control"),
+    (8, "stacks"),
+    (9, "fatigue"),
+    (10, "flank_damage"),
+    (11, "histogram"),
+    (12, "cell_damage"),
+];
+
 /// The pipeline constant that switches the fatigue counts on (`override FATIGUE` in
 /// `shaders/backends/run.wgsl`; 0 or 1).
 pub const FATIGUE_CONSTANT: &str = "FATIGUE";
@@ -185,6 +204,18 @@ pub const SIGNAL_FILES: [(&str, &str); 4] = [
 
 /// The rainflow test kernel's entry point.
 pub const SIGNAL_ENTRY_POINT: &str = "count_signal";
+
+/// The buffers of the rainflow test kernel's module, in the order `signal::count_signals`
+/// binds them: (binding in group 0, the WGSL global bound there).
+pub const SIGNAL_BINDINGS: [(u32, &str); 7] = [
+    (0, "samples"),
+    (1, "sample_levels"),
+    (2, "signal_state"),
+    (3, "signal_control"),
+    (8, "stacks"),
+    (11, "histogram"),
+    (12, "cell_damage"),
+];
 
 /// The rainflow test kernel's module, in f32.
 pub fn signal_source() -> String {

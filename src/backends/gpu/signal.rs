@@ -7,7 +7,7 @@ use super::context::{read_buffer, GpuContext};
 use super::error::GpuError;
 use super::fatigue::{cells, gpu_levels, residue_points, stack_words};
 use super::layout::{SignalControl, WORKGROUP_SIZE};
-use super::shaders::{signal_source, SIGNAL_ENTRY_POINT};
+use super::shaders::{signal_source, SIGNAL_BINDINGS, SIGNAL_ENTRY_POINT};
 use crate::fatigue::histogram::CycleHistogram;
 use crate::fatigue::levels::Levels as CpuLevels;
 use crate::fatigue::rainflow::{Rainflow, SignalCycles};
@@ -76,19 +76,21 @@ pub fn count_signals(
         bytemuck::cast_slice(&[0f32]),
         wgpu::BufferUsages::STORAGE,
     );
-    let bound = [
-        (0, &samples),
-        (1, &sample_levels),
-        (2, &state),
-        (3, &control),
-        (8, &stacks),
-        (11, &histogram),
-        (12, &cell_damage),
+    // In the order of `SIGNAL_BINDINGS`, one each.
+    let bound: [&wgpu::Buffer; SIGNAL_BINDINGS.len()] = [
+        &samples,
+        &sample_levels,
+        &state,
+        &control,
+        &stacks,
+        &histogram,
+        &cell_damage,
     ];
-    let entries: Vec<wgpu::BindGroupEntry> = bound
+    let entries: Vec<wgpu::BindGroupEntry> = SIGNAL_BINDINGS
         .iter()
-        .map(|(binding, b)| wgpu::BindGroupEntry {
-            binding: *binding,
+        .zip(bound)
+        .map(|(&(binding, _), b)| wgpu::BindGroupEntry {
+            binding,
             resource: b.as_entire_binding(),
         })
         .collect();
