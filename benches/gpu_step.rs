@@ -20,7 +20,7 @@
 //! εE = 1.56, εI = 1.95 (as `benches/cpu_step.rs`); the GPU state has 32 components (the
 //! layout of 8 planets, padded), and every vector operation runs over all 32.
 //!
-//! One evaluation (`evaluate`, `shaders/rhs.wgsl`):
+//! One evaluation (`evaluate`, `shaders/model/rhs.wgsl`):
 //!
 //! | part | flops |
 //! |---|---|
@@ -37,7 +37,7 @@
 //! | `ωd` | 1 |
 //! | **one evaluation** (13 div) | **1026.28** |
 //!
-//! One step (`rk4_step` and the loop of `advance`, `shaders/step.wgsl`): 4 evaluations
+//! One step (`rk4_step` and the loop of `advance`, `shaders/backends/step.wgsl` and `run.wgsl`): 4 evaluations
 //! (stages 2–4 and the new state's, which is the next step's first stage) 4105.12; `dt/2` and
 //! `dt/6` 2; three stage `axpy`s 3 × 2 × 32 = 192; the combination `dt/6·(k1 + 2(k2 + k3) + k4)`
 //! 5 × 32 = 160 and `y + increment` 32; the fixed-point phase advance 4 and `frac(Φ)` 3;

@@ -318,9 +318,9 @@ impl Derived {
         min_motor_step: Option<i64>,
         recovery_step: Option<i64>,
     ) -> Derived {
-        let drop = |(steady, min): (Option<f64>, Option<f64>)| Some(steady? - min?);
+        let drop = |(steady, min): (Option<f64>, Option<f64>)| steady.zip(min).map(|(s, m)| s - m);
         let motor_speed_drop = drop(motor);
-        let motor_recovery_steps = Some(recovery_step? - min_motor_step?);
+        let motor_recovery_steps = recovery_step.zip(min_motor_step).map(|(r, m)| r - m);
         Derived {
             motor_speed_drop,
             drum_speed_drop: drop(drum),

@@ -1,6 +1,6 @@
 //! One fixed-step classical RK4 step (MODEL.md §6).
 //!
-//! CPU twin of `shaders/step.wgsl`.
+//! CPU twin of `shaders/backends/step.wgsl`.
 //!
 //! The first stage is passed in: it is the evaluation at the end of the previous step, so the
 //! end-of-step state that outputs and statistics observe costs no extra evaluation.

@@ -3,12 +3,12 @@
 //! Lavapipe (Mesa's software Vulkan) silently ends every loop of an invocation once 65 535
 //! loop passes have been made, counted over all its loops. A dispatch may therefore use at
 //! most [`DISPATCH_BUDGET`] passes; the host derives the steps per dispatch from the
-//! worst-case passes of `shaders/step.wgsl` below, and the shader's step guard and budget
+//! worst-case passes of `shaders/backends/run.wgsl` below, and the shader's step guard and budget
 //! probe catch any dispatch that still ran out.
 //!
 //! Lavapipe runs a branch that no lane takes with every lane masked off: each loop inside it
 //! still makes one pass, which counts. This is why the fatigue counts are switched by a
-//! pipeline constant (`FATIGUE` in `shaders/step.wgsl`), which removes their code from the
+//! pipeline constant (`FATIGUE` in `shaders/backends/run.wgsl`), which removes their code from the
 //! pipeline without them, and not by a uniform; measured with the step guard of
 //! `tests/gpu.rs` (407 steps fit in 65 535 passes without fatigue, 390 with the switch a
 //! uniform).
@@ -31,7 +31,7 @@
 //!   evaluation and its record, the cursor's advances K, the probe 2:
 //!   `fixed = 4 + E + R + K`.
 //!
-//! With fatigue on L levels (`shaders/fatigue.wgsl`) recording a state also makes, per
+//! With fatigue on L levels (`shaders/fatigue/record.wgsl`) recording a state also makes, per
 //! state, the two planet loops 2(N + 1), two loops over the ended engagements per planet (at
 //! most 4 and the pass that leaves) 10N, and per each of the 2N + 2 samples the closing pass
 //! of its cycle loop and, amortised, one closed cycle (a cycle removes two stack points,

@@ -7,7 +7,8 @@ use super::error::GpuError;
 use super::fatigue::ChunkFatigue;
 use super::layout::*;
 use super::pack::{empty_accumulator, Packed};
-use super::runner::{to_u32, GpuStudyRunner, WORKGROUP};
+use super::runner::{to_u32, GpuStudyRunner};
+use super::shaders::BINDINGS;
 use crate::stats::window::Window as CpuWindow;
 use wgpu::util::DeviceExt;
 
@@ -88,8 +89,9 @@ impl GpuStudyRunner {
             read_back | wgpu::BufferUsages::COPY_DST,
         );
         let cell_damage = self.buffer("cell damage", bytemuck::cast_slice(&cell_damage), storage);
-        // In binding order (`shaders/*.wgsl`).
-        let buffers = [
+        // In the order of `BINDINGS` (the WGSL globals of `shaders/backends/run.wgsl` and the
+        // files before it), one each.
+        let bound: [&wgpu::Buffer; BINDINGS.len()] = [
             &params,
             &teeth,
             &pulses,
@@ -104,11 +106,11 @@ impl GpuStudyRunner {
             &histogram,
             &cell_damage,
         ];
-        let entries: Vec<wgpu::BindGroupEntry> = buffers
+        let entries: Vec<wgpu::BindGroupEntry> = BINDINGS
             .iter()
-            .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry {
-                binding: i as u32,
+            .zip(bound)
+            .map(|(&(binding, _), b)| wgpu::BindGroupEntry {
+                binding,
                 resource: b.as_entire_binding(),
             })
             .collect();
@@ -149,7 +151,7 @@ impl GpuStudyRunner {
     pub(super) fn advance(&self, chunk: &DeviceChunk, control: &Control, dispatches: u64) -> Result<(), GpuError> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         self.queue.write_buffer(&chunk.control, 0, bytemuck::bytes_of(control));
-        let groups = chunk.count.div_ceil(WORKGROUP);
+        let groups = chunk.count.div_ceil(WORKGROUP_SIZE);
         let x = groups.min(self.device.limits().max_compute_workgroups_per_dimension);
         let y = groups.div_ceil(x);
         let mut left = dispatches;

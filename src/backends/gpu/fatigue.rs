@@ -1,4 +1,4 @@
-//! The fatigue counts of a chunk on the GPU, host side (`shaders/fatigue.wgsl` and the files
+//! The fatigue counts of a chunk on the GPU, host side (`shaders/fatigue/record.wgsl` and the files
 //! it builds on; issue: fatigue spectra, item 5): the control uniform from a
 //! [`FatigueConfig`], the initial per-instance buffers, the bound that keeps every u32
 //! histogram cell below 2³² between two read-backs, and the end of the window, which the
@@ -321,7 +321,7 @@ impl ChunkFatigue {
         })
     }
 
-    /// An instance's flank sums in the layout `shaders/teeth.wgsl` documents.
+    /// An instance's flank sums in the layout `shaders/fatigue/flanks.wgsl` documents.
     fn tooth_damage<R: GpuReal>(&self, sn: crate::fatigue::sn::ToothSn, flanks: &[R]) -> ToothDamage {
         let t = &self.teeth;
         let (zs, zr, np) = (t.zs as usize, t.zr as usize, (t.planets * t.zp) as usize);

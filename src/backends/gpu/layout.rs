@@ -1,13 +1,14 @@
 //! Host twins of the WGSL buffer structs: `#[repr(C)]`, `Pod`, generic over the shader
-//! precision, field for field as in `shaders/*.wgsl` (each struct names its file). The test
+//! precision, field for field as in `shaders/**/*.wgsl` (each struct names its file). The test
 //! `tests/gpu.rs` checks every size and member offset against the assembled module by
 //! reflection ([`mismatches`]).
 
+use crate::model::planetary::MAX_PLANETS;
 use crate::model::real::Real;
 use bytemuck::Pod;
 use std::mem::{offset_of, size_of};
 
-/// The precision a shader runs in: `f32` or `f64` (`alias real` in `shaders/real.wgsl`).
+/// The precision a shader runs in: `f32` or `f64` (`alias real` in `shaders/model/real.wgsl`).
 pub trait GpuReal: Real + Pod {
     /// The WGSL type name.
     const WGSL: &'static str;
@@ -20,6 +21,10 @@ impl GpuReal for f32 {
 impl GpuReal for f64 {
     const WGSL: &'static str = "f64";
 }
+
+/// Invocations per workgroup of the entry points (`@workgroup_size(WORKGROUP_SIZE)` in the
+/// shaders).
+pub const WORKGROUP_SIZE: u32 = 64;
 
 /// A host struct's size and member offsets, bytes, and the name of its WGSL twin.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -87,7 +92,7 @@ macro_rules! gpu_struct {
 }
 
 gpu_struct! {
-    /// `shaders/params.wgsl`: constants of the mechanics (MODEL.md §3, §4, §6).
+    /// `shaders/model/params.wgsl`: constants of the mechanics (MODEL.md §3, §4, §6).
     Mechanics<R> {
         i_mp: R,
         km: R,
@@ -117,7 +122,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/params.wgsl`: the motor law (MODEL.md §1); `kind` is one of the `MOTOR_*`
+    /// `shaders/model/params.wgsl`: the motor law (MODEL.md §1); `kind` is one of the `MOTOR_*`
     /// constants.
     MotorLaw<R> {
         omega_s: R,
@@ -144,7 +149,8 @@ gpu_struct! {
     }
 }
 
-/// `MotorLaw::kind` of the circuit motor (`MOTOR_CIRCUIT` in `shaders/params.wgsl`).
+/// `MotorLaw::kind` of the circuit motor. This and the other constants the shaders use by
+/// name are generated into every assembled module (`shaders::SHARED_CONSTANTS`).
 pub const MOTOR_CIRCUIT: u32 = 0;
 /// `MotorLaw::kind` of the Kloss motor.
 pub const MOTOR_KLOSS: u32 = 1;
@@ -152,7 +158,7 @@ pub const MOTOR_KLOSS: u32 = 1;
 pub const MOTOR_DQ: u32 = 2;
 
 gpu_struct! {
-    /// `shaders/params.wgsl`: one mesh kind (MODEL.md §2).
+    /// `shaders/model/params.wgsl`: one mesh kind (MODEL.md §2).
     MeshLaw<R> {
         inv_eps: R,
         k_hat: R,
@@ -170,7 +176,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/params.wgsl`: drum load constants and the instance's slice of the pulse
+    /// `shaders/model/params.wgsl`: drum load constants and the instance's slice of the pulse
     /// buffer (MODEL.md §5).
     LoadLaw<R> {
         m0: R,
@@ -187,7 +193,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/params.wgsl`: the references the statistics accumulate deviations from.
+    /// `shaders/model/params.wgsl`: the references the statistics accumulate deviations from.
     StatReference<R> {
         motor_speed: R,
         drum_speed: R,
@@ -201,7 +207,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/params.wgsl`: one instance's parameters.
+    /// `shaders/model/params.wgsl`: one instance's parameters.
     InstanceParams<R> {
         mech: Mechanics<R>,
         motor: MotorLaw<R>,
@@ -225,7 +231,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/mesh.wgsl`: one tooth's profile error `pt + a·sin 2πξ + b·cos 2πξ`, m.
+    /// `shaders/model/mesh.wgsl`: one tooth's profile error `pt + a·sin 2πξ + b·cos 2πξ`, m.
     ToothError<R> {
         pt: R,
         a: R,
@@ -234,7 +240,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/load.wgsl`: one pulse, its corners as (step, fraction of a step).
+    /// `shaders/model/load.wgsl`: one pulse, its corners as (step, fraction of a step).
     Pulse<R> {
         start_frac: R,
         end_frac: R,
@@ -246,7 +252,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/state.wgsl`: Φ = cycles + (hi·2³² + lo)·2⁻⁶⁴ mesh cycles.
+    /// `shaders/model/state.wgsl`: Φ = cycles + (hi·2³² + lo)·2⁻⁶⁴ mesh cycles.
     Phase {
         cycles: i32,
         hi: u32,
@@ -254,15 +260,16 @@ gpu_struct! {
     }
 }
 
-/// `InstanceState::status` while integrating (`RUNNING` in `shaders/state.wgsl`).
+/// `InstanceState::status` while integrating (`RUNNING` in the shaders).
 pub const RUNNING: u32 = 0;
 /// `InstanceState::status` after divergence at state `n`.
 pub const DIVERGED: u32 = 1;
-/// `InstanceState::status` after a dispatch that ended early.
+/// `InstanceState::status` after a dispatch that ended before the steps it was asked for:
+/// the step guard fails the run.
 pub const SHORT: u32 = 2;
 
 gpu_struct! {
-    /// `shaders/state.wgsl`: one instance's integration state between dispatches; `y` in the
+    /// `shaders/model/state.wgsl`: one instance's integration state between dispatches; `y` in the
     /// layout of `MAX_PLANETS` planets.
     InstanceState<R> {
         y: [[R; 4]; 8],
@@ -278,7 +285,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/instance.wgsl`: the statistics window, state indices.
+    /// `shaders/stats/window.wgsl`: the statistics window, state indices.
     Window {
         n_pre: u32,
         n_from: u32,
@@ -287,12 +294,12 @@ gpu_struct! {
     }
 }
 
-/// `Extreme::step` and the other step fields before any value (`NONE` in
-/// `shaders/instance.wgsl`).
+/// `Extreme::step` and the other step fields before any value (`NONE` in the shaders): a
+/// step index no run reaches.
 pub const NONE: u32 = u32::MAX;
 
 gpu_struct! {
-    /// `shaders/instance.wgsl`: a running maximum or minimum.
+    /// `shaders/stats/window.wgsl`: a running maximum or minimum.
     Extreme<R> {
         value: R,
         step: u32,
@@ -301,7 +308,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/instance.wgsl`: sums of deviations over the steady reference.
+    /// `shaders/stats/window.wgsl`: sums of deviations over the steady reference.
     SteadySums<R> {
         motor_speed: R,
         drum_speed: R,
@@ -315,7 +322,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/instance.wgsl`: a mesh as the separation count last saw it.
+    /// `shaders/stats/window.wgsl`: a mesh as the separation count last saw it.
     Tracker {
         cycle: i32,
         contact: u32,
@@ -323,7 +330,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/instance.wgsl`: one instance's statistics being accumulated.
+    /// `shaders/stats/window.wgsl`: one instance's statistics being accumulated.
     Accumulator<R> {
         steady: SteadySums<R>,
         peak_sp: Extreme<R>,
@@ -346,7 +353,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/step.wgsl`: what one dispatch does (the uniform buffer).
+    /// `shaders/backends/run.wgsl`: what one dispatch does (the uniform buffer).
     Control {
         window: Window,
         count: u32,
@@ -361,7 +368,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/observe.wgsl`: one recorded row of a time series.
+    /// `shaders/model/observe.wgsl`: one recorded row of a time series.
     ObservationRow<R> {
         motor_speed: R,
         drum_speed: R,
@@ -379,7 +386,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/levels.wgsl`: a signal's levels as the quantiser uses them.
+    /// `shaders/fatigue/levels.wgsl`: a signal's levels as the quantiser uses them.
     Levels {
         lo: f32,
         inv_w: f32,
@@ -389,7 +396,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/sn.wgsl`: an S–N curve; `miner` is one of the `MINER_*` constants.
+    /// `shaders/fatigue/sn.wgsl`: an S–N curve; `miner` is one of the `MINER_*` constants.
     SnCurve {
         k: f32,
         n_knee: f32,
@@ -398,7 +405,7 @@ gpu_struct! {
     }
 }
 
-/// `SnCurve::miner` of the original Miner rule (`MINER_ORIGINAL` in `shaders/sn.wgsl`).
+/// `SnCurve::miner` of the original Miner rule (`MINER_ORIGINAL` in the shaders).
 pub const MINER_ORIGINAL: u32 = 0;
 /// `SnCurve::miner` of the elementary Miner rule.
 pub const MINER_ELEMENTARY: u32 = 1;
@@ -406,7 +413,7 @@ pub const MINER_ELEMENTARY: u32 = 1;
 pub const MINER_HAIBACH: u32 = 2;
 
 gpu_struct! {
-    /// `shaders/sn.wgsl`: tooth stresses per force and the tooth S–N curves.
+    /// `shaders/fatigue/sn.wgsl`: tooth stresses per force and the tooth S–N curves.
     ToothSn {
         c_f: f32,
         c_h: f32,
@@ -418,7 +425,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/teeth.wgsl`: what the tooth accounting of a chunk needs.
+    /// `shaders/fatigue/flanks.wgsl`: what the tooth accounting of a chunk needs.
     ToothControl {
         sn: ToothSn,
         levels: Levels,
@@ -430,7 +437,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/fatigue.wgsl`: what fatigue counts, for a whole chunk (a uniform buffer).
+    /// `shaders/fatigue/record.wgsl`: what fatigue counts, for a whole chunk (a uniform buffer).
     FatigueControl {
         mesh: Levels,
         sun_shaft: Levels,
@@ -448,7 +455,7 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// `shaders/engagement.wgsl`: the pairs of one mesh in the zone and their peaks so far.
+    /// `shaders/fatigue/engagement.wgsl`: the pairs of one mesh in the zone and their peaks so far.
     EngagementTrack<R> {
         cycle: i32,
         in_zone: u32,
@@ -456,23 +463,24 @@ gpu_struct! {
     }
 }
 
-/// Signals rainflow-counted per instance at most: `2·MAX_PLANETS + 2`.
-pub const MAX_SIGNALS: usize = 18;
+/// Signals rainflow-counted per instance at most: the mesh forces of every planet's two
+/// meshes and the two shaft torques.
+pub const MAX_SIGNALS: usize = 2 * MAX_PLANETS + 2;
 
 gpu_struct! {
-    /// `shaders/fatigue.wgsl`: one instance's fatigue state between dispatches.
+    /// `shaders/fatigue/record.wgsl`: one instance's fatigue state between dispatches.
     FatigueAcc<R> {
         shaft_damage: [R; 2],
         tracks_sp: [EngagementTrack<R>; 8],
         tracks_pr: [EngagementTrack<R>; 8],
-        residue_len: [u32; 18],
-        clamped: [u32; 18],
+        residue_len: [u32; MAX_SIGNALS],
+        clamped: [u32; MAX_SIGNALS],
         tooth_clamped: [u32; 4],
     }
 }
 
 gpu_struct! {
-    /// `shaders/rainflow_signal.wgsl`: one dispatch of the rainflow test kernel.
+    /// `shaders/tests/rainflow_signal.wgsl`: one dispatch of the rainflow test kernel.
     SignalControl {
         levels: Levels,
         signals: u32,

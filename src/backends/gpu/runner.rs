@@ -26,9 +26,6 @@ use std::sync::Arc;
 /// Instances per chunk unless tuned, at most what the device's limits allow.
 pub const DEFAULT_CHUNK: usize = 32_768;
 
-/// Invocations per workgroup (`@workgroup_size` in `shaders/step.wgsl`).
-pub(super) const WORKGROUP: u32 = 64;
-
 /// How the work is cut: instances per chunk and steps per dispatch (`None`: from the device
 /// limits and the loop budget). Steps per dispatch above the budget make lavapipe end a
 /// dispatch early, which the step guard reports.
@@ -139,7 +136,7 @@ impl GpuStudyRunner {
         let limits = self.device.limits();
         let per_binding = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size) / self.instance_bytes();
         let dim = limits.max_compute_workgroups_per_dimension as u64;
-        let per_dispatch = dim * dim * WORKGROUP as u64;
+        let per_dispatch = dim * dim * WORKGROUP_SIZE as u64;
         let cap = self.tuning.chunk.unwrap_or(DEFAULT_CHUNK) as u64;
         cap.min(per_binding).min(per_dispatch).max(1) as usize
     }

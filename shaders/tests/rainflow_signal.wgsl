@@ -1,9 +1,10 @@
-// CPU twin: `RainflowCounter::record` (src/fatigue/rainflow.rs) over stored f32 samples: a
-// test kernel, assembled after real.wgsl, levels.wgsl and rainflow.wgsl into a module of its
-// own (`shaders::signal_source`). One invocation per signal quantises and counts the samples
-// `first .. first + count` of its signal, resuming from the residue the previous dispatch
-// left; the host ends the count (`Rainflow::finish`). `tests/gpu.rs` feeds the same samples
-// to the CPU twin and expects identical levels, histograms and clamp counts.
+// CPU twin: src/fatigue/rainflow.rs (`RainflowCounter::record`) over stored f32 samples: a
+// test kernel, assembled after model/real.wgsl, fatigue/levels.wgsl and fatigue/rainflow.wgsl
+// into a module of its own (`shaders::signal_source`). One invocation per signal quantises
+// and counts the samples `first .. first + count` of its signal, resuming from the residue
+// the previous dispatch left; the host ends the count (`Rainflow::finish`). `tests/gpu.rs`
+// feeds the same samples to the CPU twin and expects identical levels, histograms and clamp
+// counts.
 
 /// One dispatch of the test kernel.
 struct SignalControl {
@@ -29,7 +30,7 @@ struct SignalControl {
 @group(0) @binding(2) var<storage, read_write> signal_state: array<vec2<u32>>;
 @group(0) @binding(3) var<uniform> signal_control: SignalControl;
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP_SIZE)
 fn count_signal(@builtin(global_invocation_id) id: vec3<u32>) {
     let s = id.x;
     let c = signal_control;

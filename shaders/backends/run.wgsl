@@ -1,7 +1,7 @@
-// CPU twin: src/backends/cpu/step.rs — one fixed-step classical RK4 step (MODEL.md §6); and
-// the entry point, which does for a bounded number of steps what `Integrator::step` and
-// `run_case` do on the CPU: step, test for divergence, record the statistics, the fatigue
-// counts when the chunk asks for them (and the rows of a time series).
+// CPU twin: src/backends/cpu/run.rs — the entry point, which does for a bounded number of
+// steps what `Integrator::step` and `run_case` do on the CPU: step, test for divergence,
+// record the statistics, the fatigue counts when the chunk asks for them (and the rows of a
+// time series).
 //
 // The first stage of a step is the evaluation at its start, made at one place in the loop for
 // every state, also the first of a dispatch: it is recomputed from the stored state, so the
@@ -29,10 +29,10 @@ struct Control {
     pad: u32,
 }
 
-/// Whether this pipeline counts fatigue (`fatigue.wgsl`). A pipeline constant rather than a
-/// uniform: lavapipe runs a branch no lane takes with every lane masked off, each of its
-/// loops for one pass, so a uniform switch would spend the fatigue code's loop passes (and
-/// time) in every run without it.
+/// Whether this pipeline counts fatigue (shaders/fatigue/record.wgsl). A pipeline constant
+/// rather than a uniform: lavapipe runs a branch no lane takes with every lane masked off,
+/// each of its loops for one pass, so a uniform switch would spend the fatigue code's loop
+/// passes (and time) in every run without it.
 override FATIGUE: bool = false;
 
 @group(0) @binding(0) var<storage, read> instances: array<InstanceParams>;
@@ -40,65 +40,6 @@ override FATIGUE: bool = false;
 @group(0) @binding(4) var<storage, read_write> accumulators: array<Accumulator>;
 @group(0) @binding(5) var<uniform> control: Control;
 @group(0) @binding(6) var<storage, read_write> rows: array<ObservationRow>;
-
-/// `y + h·k`, as eight vec4s (components past the layout are zero and stay zero).
-fn axpy(y: Vector, h: real, k: Vector) -> Vector {
-    return Vector(
-        y[0] + h * k[0],
-        y[1] + h * k[1],
-        y[2] + h * k[2],
-        y[3] + h * k[3],
-        y[4] + h * k[4],
-        y[5] + h * k[5],
-        y[6] + h * k[6],
-        y[7] + h * k[7],
-    );
-}
-
-/// `y + d`, as eight vec4s.
-fn add(y: Vector, d: Vector) -> Vector {
-    return Vector(y[0] + d[0], y[1] + d[1], y[2] + d[2], y[3] + d[3], y[4] + d[4], y[5] + d[5], y[6] + d[6], y[7] + d[7]);
-}
-
-/// Four components of the RK4 increment `dt/6·(k1 + 2(k2 + k3) + k4)`.
-fn rk4_combination(sixth: real, a: vec4<real>, b: vec4<real>, c: vec4<real>, d: vec4<real>) -> vec4<real> {
-    return sixth * (a + real(2) * (b + c) + d);
-}
-
-/// The state after a step: the vector and the renormalised phase.
-struct Stepped {
-    y: Vector,
-    phase: Phase,
-}
-
-/// Advances `(phase, y)` from step `n` to `n + 1`; `k1` is the evaluation at `(y, n)`, the
-/// load read from pulse `cursor` on; `rk4_step`.
-fn rk4_step(p: InstanceParams, phase: Phase, y: Vector, n: u32, k1: Eval, cursor: u32) -> Stepped {
-    let dt = p.dt;
-    let half = real(0.5) * dt;
-    let mid = StageTime(i32(n), real(0.5));
-    let k2 = evaluate(p, phase.cycles, axpy(y, half, k1.deriv), mid, cursor);
-    let k3 = evaluate(p, phase.cycles, axpy(y, half, k2.deriv), mid, cursor);
-    let k4 = evaluate(p, phase.cycles, axpy(y, dt, k3.deriv), StageTime(i32(n) + 1, real(0)), cursor);
-    let sixth = dt / real(6);
-    let a = k1.deriv;
-    let b = k2.deriv;
-    let c = k3.deriv;
-    let d = k4.deriv;
-    let increment = Vector(
-        rk4_combination(sixth, a[0], b[0], c[0], d[0]),
-        rk4_combination(sixth, a[1], b[1], c[1], d[1]),
-        rk4_combination(sixth, a[2], b[2], c[2], d[2]),
-        rk4_combination(sixth, a[3], b[3], c[3], d[3]),
-        rk4_combination(sixth, a[4], b[4], c[4], d[4]),
-        rk4_combination(sixth, a[5], b[5], c[5], d[5]),
-        rk4_combination(sixth, a[6], b[6], c[6], d[6]),
-        rk4_combination(sixth, a[7], b[7], c[7], d[7]),
-    );
-    var next = Stepped(add(y, increment), advance_phase(phase, increment[0].x));
-    next.y[0].x = phase_fraction(next.phase);
-    return next;
-}
 
 /// Whether any component of the state is infinite or NaN (`Integrator::step`).
 fn state_nonfinite(y: Vector) -> bool {
@@ -148,9 +89,9 @@ fn budget_probe() -> bool {
 /// Advances instance `id` by up to `control.steps_per_dispatch` steps, not past
 /// `control.n_stop`, recording every new state; flags divergence (non-finite state or a
 /// compression beyond the bound, at the state it occurs) and a short dispatch (the step guard).
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP_SIZE)
 fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = id.x + id.y * groups.x * 64u;
+    let i = id.x + id.y * groups.x * WORKGROUP_SIZE;
     if (i >= control.count) {
         return;
     }

@@ -1,4 +1,4 @@
-// CPU twin: src/fatigue/teeth.rs — tooth load spectra and tooth damage from engagements
+// CPU twin: src/fatigue/flanks.rs — tooth load spectra and tooth damage from engagements
 // (issue: fatigue spectra, items 2 and 3). Every engagement counts one peak on its flank's
 // row of the chunk's histogram (the host pools or lists the rows) and, with S–N data, adds
 // its damage to the flank's Miner sums: pulsating bending of sun and ring teeth, contact of
@@ -7,12 +7,8 @@
 // waiting count half a cycle, and the worst flank of each column is taken there.
 //
 // Flank slots of a group: sun teeth 0…zs−1, planet teeth `planet·zp + tooth`, ring teeth
-// 0…zr−1. Groups in `ToothGroup::ALL` order: sun, planet sun flank, planet ring flank, ring.
-
-const GROUP_SUN: u32 = 0u;
-const GROUP_PLANET_SUN: u32 = 1u;
-const GROUP_PLANET_RING: u32 = 2u;
-const GROUP_RING: u32 = 3u;
+// 0…zr−1. Groups in `ToothGroup::ALL` order: GROUP_SUN, GROUP_PLANET_SUN (planet sun
+// flank), GROUP_PLANET_RING (planet ring flank), GROUP_RING.
 
 /// What the tooth accounting of a chunk needs (part of `FatigueControl`).
 struct ToothControl {
@@ -35,13 +31,13 @@ struct ToothControl {
 fn group_first(p: InstanceParams, g: u32) -> u32 {
     let planet_flanks = p.planets * p.zp;
     switch g {
-        case 0u: {
+        case GROUP_SUN: {
             return 0u;
         }
-        case 1u: {
+        case GROUP_PLANET_SUN: {
             return p.zs;
         }
-        case 2u: {
+        case GROUP_PLANET_RING: {
             return p.zs + planet_flanks;
         }
         default: {
