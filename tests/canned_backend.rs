@@ -122,7 +122,7 @@ fn a_study_runs_on_a_canned_backend() {
     assert_eq!(rows.metadata()["drumdrive.canned"], "yes");
     let peaks = rows.opt_f64_column("peak_sp_force_n").unwrap();
     for (i, p) in peaks.iter().enumerate() {
-        let expected = (i % 5 != 4).then(|| 1e5 + 1000.0 * i as f64);
+        let expected = (i % 5 != 4).then_some(1e5 + 1000.0 * i as f64);
         assert_eq!(*p, expected, "instance {i}");
     }
     assert_eq!(

@@ -27,10 +27,9 @@ fn halving_dt_shrinks_the_error_sixteenfold() {
     let t_end = 0.02;
     let dts = [40e-6, 20e-6, 10e-6, 5e-6];
     let runs: Vec<[f64; 2]> = dts.iter().map(|&dt| end_state(dt, t_end)).collect();
-    for k in 0..2 {
-        let e1 = (runs[0][k] - runs[1][k]).abs();
-        let e2 = (runs[1][k] - runs[2][k]).abs();
-        let e3 = (runs[2][k] - runs[3][k]).abs();
+    let components: [[f64; 4]; 2] = std::array::from_fn(|k| std::array::from_fn(|r| runs[r][k]));
+    for (k, [a, b, c, d]) in components.into_iter().enumerate() {
+        let (e1, e2, e3) = ((a - b).abs(), (b - c).abs(), (c - d).abs());
         let order_a = (e1 / e2).log2();
         let order_b = (e2 / e3).log2();
         eprintln!("component {k}: differences {e1:e} {e2:e} {e3:e}, orders {order_a:.3} {order_b:.3}");

@@ -80,7 +80,7 @@ fn write_spirv(module: &naga::Module, precision: Precision, entry: &str, constan
         entry_point: entry.into(),
     };
     let options = naga::back::spv::Options::default();
-    if let Err(e) = naga::back::spv::write_vec(module, &info, &options, Some(&pipeline)) {
+    if let Err(e) = naga::back::spv::write_vec(module, info, &options, Some(&pipeline)) {
         panic!("{precision:?} {entry}: SPIR-V: {e}");
     }
 }
@@ -395,7 +395,7 @@ fn series_matches_the_cpu_reference() {
     let input = &instances()[0];
     let how = integration(600, 300, Start::Loaded, 1e-3);
     let p = &how.params(input);
-    let initial = initial_state(&p, Start::Loaded).unwrap();
+    let initial = initial_state(p, Start::Loaded).unwrap();
     let case = SeriesCase {
         params: p.clone(),
         initial,
@@ -546,7 +546,7 @@ fn divergence_is_reported_at_the_cpu_step() {
     let input = &instances()[0];
     let sync = integration(500, 100, Start::Synchronous, 1e-3);
     let p = &sync.params(input);
-    let mut it = Integrator::new(&p, initial_state(&p, Start::Synchronous).unwrap());
+    let mut it = Integrator::new(p, initial_state(p, Start::Synchronous).unwrap());
     let largest = |it: &Integrator<f64>| {
         let e = it.eval();
         e.sp[..p.planets]

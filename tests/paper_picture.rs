@@ -156,8 +156,7 @@ fn the_paper_picture_where_it_holds_with_the_baseline() {
     let steady_f = d.steady.unwrap().sp_force;
     let i1 = (1.1 / dynamic.dt) as usize;
     let last_out = (i1..f.len() - per)
-        .filter(|&i| (f[i..i + per].iter().sum::<f64>() / per as f64 - steady_f).abs() > 0.05 * steady_f)
-        .last()
+        .rfind(|&i| (f[i..i + per].iter().sum::<f64>() / per as f64 - steady_f).abs() > 0.05 * steady_f)
         .unwrap();
     let back = dynamic.time(last_out as i64) - 1.1;
     assert!(

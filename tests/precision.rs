@@ -131,9 +131,7 @@ fn naive_absolute_f32(p64: &Params<f64>, steps: u64) -> Figures {
         acc[nb + 2] = (-m.rbr * si - m.k_ring * th[2] - m.c_ring * w[2]) / m.j_r;
         acc[nb + 3] = (m.rc_cos * (se + si) - tc) / m.j_carrier;
         acc[nb + 4] = (tc - md) / m.j_d;
-        for b in 0..nb {
-            acc[b] = w[b];
-        }
+        acc[..nb].copy_from_slice(&w[..nb]);
         acc[2 * nb..].copy_from_slice(&dpsi);
         (acc, fe0, w[0])
     };
@@ -179,7 +177,7 @@ fn agree(a: Figures, b: Figures) -> Result<(), String> {
         ("peak mesh force", rel(a.peak, b.peak), 1e-2),
     ];
     for (name, r, tol) in checks {
-        if !(r <= tol) {
+        if r.is_nan() || r > tol {
             return Err(format!("{name}: relative difference {r:e} above {tol:e}"));
         }
     }

@@ -10,6 +10,10 @@ use crate::fatigue::spectra::{spectrum_rows, SpectrumKind};
 use crate::output::parquet::{Column, OutputError, ReadTable, Table};
 use std::collections::BTreeMap;
 
+/// One signal's spectrum: its kind, its levels and the half cycles per (range level, mean
+/// level sum).
+type SignalCells = (SpectrumKind, Levels, BTreeMap<(u32, u32), u64>);
+
 /// Half-cycle counts per (signal, kind, range level, mean level sum), summed over instances.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpectraTotals {
@@ -19,7 +23,7 @@ pub struct SpectraTotals {
     instances: u64,
     per_tooth: bool,
     /// Signal → (kind, levels, cell → half cycles), in first-seen order by name.
-    cells: BTreeMap<String, (SpectrumKind, Levels, BTreeMap<(u32, u32), u64>)>,
+    cells: BTreeMap<String, SignalCells>,
 }
 
 impl SpectraTotals {

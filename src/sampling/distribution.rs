@@ -38,7 +38,7 @@ impl Distribution {
     /// cancellation; results always lie in [min, max].
     pub fn quantile(&self, u: f64) -> f64 {
         match *self {
-            Distribution::Normal { mean, sd, .. } if sd == 0.0 => mean,
+            Distribution::Normal { mean, sd: 0.0, .. } => mean,
             Distribution::Normal { mean, sd, min, max } => {
                 let (a, b) = standard_bounds(mean, sd, min, max);
                 mean + sd * truncated_standard_quantile(a, b, u)
@@ -52,7 +52,7 @@ impl Distribution {
     /// The CDF F(x) = P(X ≤ x).
     pub fn cdf(&self, x: f64) -> f64 {
         match *self {
-            Distribution::Normal { mean, sd, .. } if sd == 0.0 => {
+            Distribution::Normal { mean, sd: 0.0, .. } => {
                 if x < mean {
                     0.0
                 } else {
@@ -78,7 +78,7 @@ impl Distribution {
     /// The mean E(X) (of the truncated distribution where truncated).
     pub fn mean(&self) -> f64 {
         match *self {
-            Distribution::Normal { mean, sd, .. } if sd == 0.0 => mean,
+            Distribution::Normal { mean, sd: 0.0, .. } => mean,
             Distribution::Normal { mean, sd, min, max } => {
                 let (a, b) = standard_bounds(mean, sd, min, max);
                 mean + sd * truncated_standard_moments(a, b).0
@@ -95,7 +95,7 @@ impl Distribution {
     /// The variance Var(X) (of the truncated distribution where truncated).
     pub fn variance(&self) -> f64 {
         match *self {
-            Distribution::Normal { sd, .. } if sd == 0.0 => 0.0,
+            Distribution::Normal { sd: 0.0, .. } => 0.0,
             Distribution::Normal { mean, sd, min, max } => {
                 let (a, b) = standard_bounds(mean, sd, min, max);
                 sd * sd * truncated_standard_moments(a, b).1
@@ -115,7 +115,7 @@ impl Distribution {
     /// The smallest and largest values the distribution can take (±∞ where unbounded).
     pub fn support(&self) -> (f64, f64) {
         match *self {
-            Distribution::Normal { mean, sd, .. } if sd == 0.0 => (mean, mean),
+            Distribution::Normal { mean, sd: 0.0, .. } => (mean, mean),
             Distribution::Normal { min, max, .. } => (min.unwrap_or(f64::NEG_INFINITY), max.unwrap_or(f64::INFINITY)),
             Distribution::Uniform { min, max } | Distribution::Triangular { min, max, .. } => (min, max),
             Distribution::LogNormal { .. } => (0.0, f64::INFINITY),

@@ -7,6 +7,9 @@ use crate::integration::{Fate, InstanceResult};
 use crate::output::parquet::{Column, Table};
 use crate::stats::window::{Extreme, StatRecord};
 
+/// Reads one shaft's damage from a record.
+type ShaftGetter = fn(&ShaftDamage) -> f64;
+
 /// One finished instance.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
@@ -235,7 +238,7 @@ fn push_fatigue(t: &mut Table, rows: &[Row], config: &FatigueConfig) {
         }
     }
     if config.shafts.is_some() {
-        let shafts: [(&str, fn(&ShaftDamage) -> f64); 2] = [("sun", |d| d.sun), ("drum", |d| d.drum)];
+        let shafts: [(&str, ShaftGetter); 2] = [("sun", |d| d.sun), ("drum", |d| d.drum)];
         for (name, get) in shafts {
             let damage: Vec<Option<f64>> = records
                 .iter()

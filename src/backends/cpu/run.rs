@@ -42,7 +42,7 @@ pub fn integrate_series<T: Real>(case: &SeriesCase, progress: &mut dyn FnMut(u64
         let meshes = e.sp[..planets].iter().chain(&e.pr[..planets]);
         if meshes
             .map(|m| m.compression.f64().abs())
-            .any(|d| !(d <= case.max_compression))
+            .any(|d| d.is_nan() || d > case.max_compression)
         {
             return Ok(diverged(k as i64, series, stats));
         }

@@ -236,8 +236,11 @@ fn grid_fraction<R: GpuReal>(frac: f64) -> R {
     }
 }
 
+/// The packed pulses and their corners' steps (start, end).
+type PulseList<R> = (Vec<Pulse<R>>, Vec<(i64, i64)>);
+
 /// The pulses sorted by start, and their (start, end) steps.
-fn pulse_list<R: GpuReal>(p: &Params<f64>) -> Result<(Vec<Pulse<R>>, Vec<(i64, i64)>), GpuError> {
+fn pulse_list<R: GpuReal>(p: &Params<f64>) -> Result<PulseList<R>, GpuError> {
     let mut sorted = p.load.pulses.clone();
     sorted.sort_by(|a, b| {
         (a.start.step, a.start.frac)
