@@ -12,7 +12,7 @@ use crate::output::parquet::{refuse_any_existing, write_table, Column, OutputErr
 use crate::output::spectra_table::SpectraTotals;
 use crate::output::timeseries::TimeSeries;
 use crate::provenance::{ComputedBy, Provenance};
-use crate::scenario::Scenario;
+use crate::scenario::{recorded_rows, Scenario, MAX_RECORDED_ROWS};
 use crate::stats::window::Window;
 use crate::study::plan::{PlanError, StudyPlan};
 use crate::study::rows::{self, Row};
@@ -35,6 +35,12 @@ pub enum RunError {
     NoSuchInstance { k: u64, last: u64 },
     #[error("cannot create {}: {source}", .path.display())]
     CreateDir { path: PathBuf, source: std::io::Error },
+    #[error(
+        "--study-instance records study.t_to/(dt·run.record_every) + 1 = {rows} rows, above \
+         MAX_RECORDED_ROWS = {MAX_RECORDED_ROWS}; allowed: run.record_every = {record_every} \
+         raised to at least {least}"
+    )]
+    TooManyRows { rows: u64, record_every: u64, least: u64 },
 }
 
 /// What a run wrote and found.
@@ -104,6 +110,7 @@ pub fn replay_instance(
     force: bool,
     backend: &dyn Backend,
 ) -> Result<RunReport, RunError> {
+    refuse_too_many_rows(scenario)?;
     let plan = StudyPlan::new(scenario)?;
     if k >= plan.instances() {
         return Err(RunError::NoSuchInstance {
@@ -152,6 +159,26 @@ pub fn replay_instance(
     write_table(&stats_path, table, &meta, force)?;
     report.study_row = Some((stats_path, row));
     Ok(report)
+}
+
+/// A replay records the study window `[0, t_to]` every `run.record_every` steps: at most
+/// [`MAX_RECORDED_ROWS`] rows, checked before anything is drawn (a plain run's rows are a
+/// scenario rule).
+fn refuse_too_many_rows(scenario: &Scenario) -> Result<(), RunError> {
+    let Some(study) = scenario.study() else {
+        return Ok(());
+    };
+    let steps = study.window(scenario.run().dt).n_to as u64;
+    let record_every = scenario.run().record_every;
+    let rows = recorded_rows(steps, record_every);
+    if rows <= MAX_RECORDED_ROWS {
+        return Ok(());
+    }
+    Err(RunError::TooManyRows {
+        rows,
+        record_every,
+        least: steps / MAX_RECORDED_ROWS + 1,
+    })
 }
 
 fn create_dir(out: &Path) -> Result<(), RunError> {

@@ -43,21 +43,21 @@ impl Issues {
     /// `v` must be finite and > 0.
     pub(super) fn positive(&mut self, field: impl Into<String>, v: f64) {
         if !(v.is_finite() && v > 0.0) {
-            self.push(field, v, "must be finite and > 0");
+            self.push(field, real(v), "must be finite and > 0");
         }
     }
 
     /// `v` must be finite and ≥ 0.
     pub(super) fn non_negative(&mut self, field: impl Into<String>, v: f64) {
         if !(v.is_finite() && v >= 0.0) {
-            self.push(field, v, "must be finite and ≥ 0");
+            self.push(field, real(v), "must be finite and ≥ 0");
         }
     }
 
     /// `v` must be finite.
     pub(super) fn finite(&mut self, field: impl Into<String>, v: f64) {
         if !v.is_finite() {
-            self.push(field, v, "must be finite");
+            self.push(field, real(v), "must be finite");
         }
     }
 
@@ -65,6 +65,13 @@ impl Issues {
     pub(super) fn at_least(&mut self, field: impl Into<String>, v: u64, min: u64) {
         if v < min {
             self.push(field, v, format!("must be ≥ {min}"));
+        }
+    }
+
+    /// Integer `v` must be at most `max`, the bound named `bound`.
+    pub(super) fn at_most(&mut self, field: impl Into<String>, v: u64, max: u64, bound: &str) {
+        if v > max {
+            self.push(field, v, format!("must be at most {bound} = {max}"));
         }
     }
 }
@@ -77,6 +84,16 @@ impl fmt::Display for Issues {
 }
 
 impl std::error::Error for Issues {}
+
+/// A real value as an issue shows it: as Rust writes it (`0.000005`, `-0.0001`, `NaN`), but in
+/// exponent form from 1e16 on (`1e300`, not its 301 digits).
+pub(super) fn real(v: f64) -> String {
+    if v.is_finite() && v.abs() >= 1e16 {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
 
 /// How a value of an enum is written in the scenario file, e.g. `"planet"`.
 pub(super) fn toml_repr<T: Serialize>(v: &T) -> String {

@@ -15,6 +15,7 @@
 //! `scenarios/`.
 
 mod derived;
+pub mod excerpt;
 pub mod fatigue;
 mod issues;
 mod relations;
@@ -23,7 +24,9 @@ mod study_rules;
 mod values;
 
 pub use issues::{Issue, Issues};
-pub use relations::GRID_TOLERANCE_STEPS;
+pub use relations::{recorded_rows, GRID_TOLERANCE_STEPS, MAX_RECORDED_ROWS, MAX_STEPS};
+pub use study_rules::{MAX_INCLUSIONS, MAX_INCLUSION_MEAN, MAX_INSTANCES};
+pub use values::MAX_TEETH;
 
 use crate::model::design::{Design, DrumDesign, ErrorsDesign, LoadDesign, MotorDesign, PlanetaryDesign, ShaftsDesign};
 use crate::model::initial::Start;
@@ -39,7 +42,8 @@ use study::StudySection;
 #[serde(deny_unknown_fields)]
 pub struct RunSection {
     /// End time of the integration, s. Finite and > 0, and a whole number of steps: within
-    /// 1e-6 of a step of `n·dt` for an integer `n ≥ 1` (that `n` is [`Scenario::steps`]).
+    /// 1e-6 of a step of `n·dt` for an integer `1 ≤ n ≤` [`MAX_STEPS`] (that `n` is
+    /// [`Scenario::steps`]).
     pub t_end: f64,
     /// Fixed RK4 step `dt`, s. Finite and > 0, and below the largest stable step of the
     /// linearised mechanics (MODEL.md §9; the baseline's is about 84 µs, the recommended
@@ -50,7 +54,8 @@ pub struct RunSection {
     /// torque, MODEL.md §9).
     pub start: Start,
     /// Record the end-of-step state of every `record_every`-th step (row 0 is always the
-    /// initial state, MODEL.md §9); ≥ 1, default 1.
+    /// initial state, MODEL.md §9); ≥ 1, default 1, and large enough that a run records at
+    /// most [`MAX_RECORDED_ROWS`] rows ([`recorded_rows`]).
     #[serde(default = "default_record_every")]
     pub record_every: u64,
 }
@@ -77,10 +82,11 @@ pub enum ScenarioError {
     /// The file could not be read.
     #[error("cannot read scenario file {}: {source}", path.display())]
     Read { path: PathBuf, source: std::io::Error },
-    /// The text is not TOML, or does not match the scenario's sections and fields; toml's
-    /// message gives the line and column and names an unknown or missing field.
-    #[error("scenario {origin}: {source}")]
-    Parse { origin: String, source: toml::de::Error },
+    /// The text is not TOML, or does not match the scenario's sections and fields: the line
+    /// and column, a short excerpt of the line and toml's message, which names an unknown or
+    /// missing field ([`excerpt::describe`]).
+    #[error("scenario {origin}: {excerpt}")]
+    Parse { origin: String, excerpt: String },
     /// The scenario parsed but breaks validation rules.
     #[error("scenario {origin} is invalid:\n{issues}")]
     Invalid { origin: String, issues: Issues },
@@ -117,9 +123,9 @@ impl Scenario {
     /// Parses and validates scenario `text`; `origin` names it in messages (a path, or
     /// e.g. `"<test>"`).
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
-        let file: ScenarioFile = toml::from_str(text).map_err(|source| ScenarioError::Parse {
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
             origin: origin.to_string(),
-            source,
+            excerpt: excerpt::describe(&e, text),
         })?;
         Scenario::from_file(file, text.to_string(), origin.to_string())
     }
@@ -225,7 +231,7 @@ impl Scenario {
         Params::new(&self.design, &ToothRecords::from_design(&self.design), self.run.dt)
     }
 
-    /// Number of steps, `round(t_end/dt)` (validated to be a whole number ≥ 1).
+    /// Number of steps, `round(t_end/dt)` (validated to be a whole number in 1 ..= [`MAX_STEPS`]).
     pub fn steps(&self) -> u64 {
         (self.run.t_end / self.run.dt).round() as u64
     }

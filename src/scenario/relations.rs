@@ -2,16 +2,28 @@
 //! ratios, tooth-override indices, the torque table, pulse shapes, the time grid.
 //! Runs only on values that passed stage 1.
 
-use super::issues::{toml_repr, Issues};
+use super::issues::{real, toml_repr, Issues};
 use super::study::StudySection;
 use super::{study_rules, RunSection};
 use crate::model::design::{Design, Gear, LoadDesign, MotorDesign, MotorModel, PlanetaryDesign, ToothError};
 use crate::model::mesh::MAX_PAIRS;
-use crate::model::planetary::{Geometry, MAX_PLANETS};
+use crate::model::planetary::Geometry;
 use std::f64::consts::PI;
 
 /// Largest distance of `t_end` (and of a study's `t_from`, `t_to`) from the step grid, in steps.
 pub const GRID_TOLERANCE_STEPS: f64 = 1e-6;
+
+/// Most steps a run or a study window may have (`t_end/dt`, `t_to/dt`), and the latest step a
+/// load pulse's corner may fall on: 2³¹ − 1, the range of the GPU's 32-bit step and pulse
+/// counters (the CPU counts in i64). At the baseline's 5 µs that is 10 737 s, about 3 h of
+/// cutting in one run.
+pub const MAX_STEPS: u64 = i32::MAX as u64;
+
+/// Most rows a run may record, `t_end/(dt·record_every) + 1`: the time series is held in
+/// memory and copied once into the table written, up to 28 f64 columns a row (8 planets), so
+/// 1e7 rows take at most 4.5 GB (the paper's 2 s at 5 µs are 400 001 rows; 1e7 rows are 50 s
+/// recorded at every 5 µs step).
+pub const MAX_RECORDED_ROWS: u64 = 10_000_000;
 
 /// Every relation rule.
 pub(super) fn check(d: &Design, run: &RunSection, study: Option<&StudySection>) -> Issues {
@@ -24,6 +36,7 @@ pub(super) fn check(d: &Design, run: &RunSection, study: Option<&StudySection>) 
         tooth_override(&mut out, &format!("errors.tooth[{i}]"), t, &d.planetary);
     }
     load_shape(&mut out, &d.load);
+    pulse_corners(&mut out, &d.load, run.dt);
     time_grid(&mut out, run);
     if let Some(s) = study {
         study_rules::relations(&mut out, d, run, s);
@@ -77,18 +90,10 @@ fn gear_teeth(out: &mut Issues, g: &PlanetaryDesign) {
     }
 }
 
-/// MODEL.md §3: 1 ≤ N ≤ [`MAX_PLANETS`], equal spacing can be assembled (`(zs + zr)/N` an
-/// integer), and adjacent planets' tip circles do not overlap:
+/// MODEL.md §3 (N in 1 ..= MAX_PLANETS, checked in stage 1): equal spacing can be assembled
+/// (`(zs + zr)/N` an integer), and adjacent planets' tip circles do not overlap:
 /// `2·rc·sin(π/N) > 2·(m·zp/2 + m)` for N ≥ 2.
 fn planets(out: &mut Issues, g: &PlanetaryDesign) {
-    if g.n == 0 || g.n as usize > MAX_PLANETS {
-        out.push(
-            "planetary.n",
-            g.n,
-            format!("must be in 1..={MAX_PLANETS} (MAX_PLANETS)"),
-        );
-        return;
-    }
     let sum = g.zs + g.zr;
     if sum % g.n != 0 {
         let rule = format!(
@@ -104,7 +109,8 @@ fn planets(out: &mut Issues, g: &PlanetaryDesign) {
         if spacing <= tip_diameter {
             let rule = format!(
                 "the planets do not fit: adjacent centres are 2·rc·sin(π/n) = {spacing:.4} m \
-                 apart, not more than the planet tip diameter m·(zp + 2) = {tip_diameter:.4} m"
+ \
+             apart, not more than the planet tip diameter m·(zp + 2) = {tip_diameter:.4} m"
             );
             out.push("planetary.n", g.n, rule);
         }
@@ -129,6 +135,7 @@ fn contact_ratios(out: &mut Issues, g: &PlanetaryDesign) {
         };
         let rule = format!(
             "must be in [1, {MAX_PAIRS}): at least one tooth pair in contact, at most \
+ \
              {MAX_PAIRS} pairs (mesh::MAX_PAIRS) in the zone"
         );
         out.push(field, eps, rule);
@@ -187,22 +194,78 @@ fn load_shape(out: &mut Issues, l: &LoadDesign) {
     }
 }
 
-/// `t_end` is a whole number `n ≥ 1` of steps, within [`GRID_TOLERANCE_STEPS`].
+/// Every pulse ends (`t + w`) within [`MAX_STEPS`] steps `dt`, where the step counters reach.
+fn pulse_corners(out: &mut Issues, l: &LoadDesign, dt: f64) {
+    let latest = MAX_STEPS as f64 * dt;
+    for (i, p) in l.pulse.iter().enumerate() {
+        let end = p.t + p.w;
+        if end > latest {
+            let rule = format!(
+                "the pulse ends at t + w = {end:e} s, after the last step the step counter \
+                 reaches, MAX_STEPS·dt = {MAX_STEPS}·{dt} s = {latest:e} s"
+            );
+            out.push(format!("load.pulse[{i}].t"), real(p.t), rule);
+        }
+    }
+}
+
+/// `t_end` is a whole number `n` of steps, `1 ≤ n ≤ MAX_STEPS`, and a plain run records at
+/// most [`MAX_RECORDED_ROWS`] rows.
 fn time_grid(out: &mut Issues, r: &RunSection) {
-    let steps = r.t_end / r.dt;
-    let off = (steps - steps.round()).abs();
-    if off > GRID_TOLERANCE_STEPS {
-        let rule = format!(
-            "must be a whole number of steps dt = {} s: it is {steps:.3} steps (tolerance \
-             {GRID_TOLERANCE_STEPS:e} of a step)",
-            r.dt
-        );
-        out.push("run.t_end", r.t_end, rule);
-    } else if steps.round() < 1.0 {
+    let Some(steps) = grid_steps(out, "run.t_end", r.t_end, r.dt) else {
+        return;
+    };
+    if steps < 1 {
         out.push(
             "run.t_end",
             r.t_end,
             format!("must be at least one step dt = {} s", r.dt),
         );
+        return;
     }
+    let rows = recorded_rows(steps, r.record_every);
+    if rows > MAX_RECORDED_ROWS {
+        let rule = format!(
+            "a run records t_end/(dt·record_every) + 1 = {rows} rows, above MAX_RECORDED_ROWS = \
+             {MAX_RECORDED_ROWS}; allowed: record_every ≥ {} for t_end = {} s and dt = {} s",
+            steps / MAX_RECORDED_ROWS + 1,
+            r.t_end,
+            r.dt
+        );
+        out.push("run.record_every", r.record_every, rule);
+    }
+}
+
+/// Rows a run of `steps` steps records every `record_every` steps: row 0 (the initial state)
+/// and the end of every `record_every`-th step.
+pub fn recorded_rows(steps: u64, record_every: u64) -> u64 {
+    steps / record_every + 1
+}
+
+/// `round(t/dt)` if it is at most [`MAX_STEPS`] and `t` is within the grid tolerance of the
+/// grid (`t ≥ 0` and `dt > 0` finite, checked in stage 1); an issue on `field` otherwise. The
+/// tolerance is [`GRID_TOLERANCE_STEPS`], or the rounding error of `t/dt` itself where that
+/// is larger (4 ulp of the quotient: at most 1.9e-6 of a step below `MAX_STEPS`).
+pub(super) fn grid_steps(out: &mut Issues, field: &str, t: f64, dt: f64) -> Option<u64> {
+    let steps = t / dt;
+    if steps > MAX_STEPS as f64 {
+        let rule = format!(
+            "must be at most MAX_STEPS = {MAX_STEPS} steps dt = {dt} s, i.e. ≤ {:e} s (the \
+             step counter's range): it is {steps:e} steps",
+            MAX_STEPS as f64 * dt
+        );
+        out.push(field, real(t), rule);
+        return None;
+    }
+    let off = (steps - steps.round()).abs();
+    let tolerance = GRID_TOLERANCE_STEPS.max(4.0 * f64::EPSILON * steps);
+    if off > tolerance {
+        let rule = format!(
+            "must be a whole number of steps dt = {dt} s: it is {steps:.3} steps, {off:.1e} of a \
+             step off the grid (tolerance {tolerance:.1e} of a step)"
+        );
+        out.push(field, real(t), rule);
+        return None;
+    }
+    Some(steps.round() as u64)
 }

@@ -148,7 +148,8 @@ pub struct StudyErrors {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudyInclusions {
-    /// Arrival rate `λ`, 1/s.
+    /// Arrival rate `λ`, 1/s, ≥ 0, with a mean count `λ·(t_to − t_from)` of at most
+    /// [`super::MAX_INCLUSION_MEAN`] per instance.
     pub rate: f64,
     /// Pulse amplitude `A` (relative to `M0`).
     pub amplitude: DistSpec,
@@ -157,7 +158,8 @@ pub struct StudyInclusions {
     /// Rise time as a fraction of the width, 1: its support within [0, 0.5] (the pulse's `τ`
     /// in seconds is this fraction times its width).
     pub tau: DistSpec,
-    /// Most inclusions an instance may draw; default the smallest c with P(N > c) ≤ 1e-12.
+    /// Most inclusions an instance may draw, at most [`super::MAX_INCLUSIONS`]; default the
+    /// smallest c with P(N > c) ≤ 1e-12.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cap: Option<u64>,
 }
@@ -166,7 +168,7 @@ pub struct StudyInclusions {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudySection {
-    /// Number of instances, 1 ≤ instances ≤ 2^63 − 1 (a TOML integer).
+    /// Number of instances, 1 ≤ instances ≤ [`super::MAX_INSTANCES`] (1e8).
     pub instances: u64,
     /// Master seed of every random stream.
     pub seed: u64,

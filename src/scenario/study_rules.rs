@@ -2,22 +2,37 @@
 //! its relations with the design and the step grid in stage 2. Each issue names the field
 //! (`study.tolerances."motor.u"`, `study.inclusions.width`, …), its value and what is allowed.
 
-use super::issues::{toml_repr, Issues};
+use super::issues::{real, toml_repr, Issues};
+use super::relations::grid_steps;
 use super::study::{DistSpec, StudyErrors, StudyInclusions, StudySection, Threshold, ISO_GRADES, THRESHOLD_FLAGS};
-use super::{RunSection, GRID_TOLERANCE_STEPS};
+use super::RunSection;
 use crate::model::design::{real_parameter_paths, real_parameter_unit, Design, INTEGER_PARAMETER_PATHS};
 use crate::model::mesh::MAX_PAIRS;
 use crate::sampling::Distribution;
 use crate::stats::window::NUMERIC_STATISTICS;
 use std::f64::consts::FRAC_PI_2;
 
+/// Most instances a study may have: 1e8 resolve a probability to 1e-8, beyond any
+/// reliability target of a cutting unit, and the inclusion pre-pass and the summaries (which
+/// read each statistic's column whole, 0.8 GB at 1e8) stay proportionate to the study.
+pub const MAX_INSTANCES: u64 = 100_000_000;
+
+/// Largest mean inclusion count per instance, `λ·(t_to − t_from)`: the Poisson pmf of
+/// `sampling::poisson` is accurate up to a mean of about 1000, and the pre-pass draws every
+/// instance's count (about λ·T terms each) before anything is integrated.
+pub const MAX_INCLUSION_MEAN: f64 = 1000.0;
+
+/// Most inclusions one instance may carry (`study.inclusions.cap`): each is a load pulse
+/// the integrator visits; the default cap at [`MAX_INCLUSION_MEAN`] is 1230.
+pub const MAX_INCLUSIONS: u64 = 10_000;
+
 /// Stage 1: counts, times, bounds, thresholds, the error grade and the inclusion rate.
 pub(super) fn values(out: &mut Issues, s: &StudySection) {
-    if !(1..=i64::MAX as u64).contains(&s.instances) {
+    if !(1..=MAX_INSTANCES).contains(&s.instances) {
         out.push(
             "study.instances",
             s.instances,
-            format!("must be in 1..={} (a TOML integer)", i64::MAX),
+            format!("must be in 1..={MAX_INSTANCES} (MAX_INSTANCES)"),
         );
     }
     out.non_negative("study.t_from", s.t_from);
@@ -30,7 +45,27 @@ pub(super) fn values(out: &mut Issues, s: &StudySection) {
         errors_form(out, e);
     }
     if let Some(inc) = &s.inclusions {
-        out.non_negative("study.inclusions.rate", inc.rate);
+        inclusion_counts(out, s, inc);
+    }
+}
+
+/// A rate ≥ 0 whose mean count over the window is at most [`MAX_INCLUSION_MEAN`], and a
+/// cap of at most [`MAX_INCLUSIONS`]: checked before the pre-pass draws any count.
+fn inclusion_counts(out: &mut Issues, s: &StudySection, inc: &StudyInclusions) {
+    out.non_negative("study.inclusions.rate", inc.rate);
+    let window = s.t_to - s.t_from;
+    let mean = inc.rate * window;
+    if inc.rate.is_finite() && window.is_finite() && mean > MAX_INCLUSION_MEAN {
+        let rule = format!(
+            "the mean count per instance rate·(t_to − t_from) = {mean:e} is above \
+             MAX_INCLUSION_MEAN = {MAX_INCLUSION_MEAN}; allowed: rate ≤ {:e} 1/s for this window",
+            MAX_INCLUSION_MEAN / window
+        );
+        out.push("study.inclusions.rate", real(inc.rate), rule);
+    }
+    if let Some(cap) = inc.cap.filter(|&c| c > MAX_INCLUSIONS) {
+        let rule = format!("must be at most MAX_INCLUSIONS = {MAX_INCLUSIONS}");
+        out.push("study.inclusions.cap", cap, rule);
     }
 }
 
@@ -100,7 +135,7 @@ fn errors_form(out: &mut Issues, e: &StudyErrors) {
     }
 }
 
-/// `t_from < t_to`, both whole numbers of steps.
+/// `t_from < t_to`, both whole numbers of steps within the step counter's range.
 fn window(out: &mut Issues, dt: f64, s: &StudySection) {
     let from = grid_steps(out, "study.t_from", s.t_from, dt);
     let to = grid_steps(out, "study.t_to", s.t_to, dt);
@@ -113,21 +148,6 @@ fn window(out: &mut Issues, dt: f64, s: &StudySection) {
             out.push("study.t_to", s.t_to, rule);
         }
     }
-}
-
-/// `round(t/dt)` if `t` is within [`GRID_TOLERANCE_STEPS`] of the grid; an issue otherwise.
-fn grid_steps(out: &mut Issues, field: &str, t: f64, dt: f64) -> Option<i64> {
-    let steps = t / dt;
-    let off = (steps - steps.round()).abs();
-    if off > GRID_TOLERANCE_STEPS {
-        let rule = format!(
-            "must be a whole number of steps dt = {dt} s: it is {steps:.3} steps (tolerance \
-             {GRID_TOLERANCE_STEPS:e} of a step)"
-        );
-        out.push(field, t, rule);
-        return None;
-    }
-    Some(steps.round() as i64)
 }
 
 /// One `[study.tolerances]` entry: a set real parameter, not one `[study.errors]` draws per

@@ -6,6 +6,7 @@ use super::{study_rules, RunSection};
 use crate::model::design::{
     Design, ErrorsDesign, LoadDesign, MotorDesign, PlanetaryDesign, PulseDesign, ShaftsDesign, ToothError,
 };
+use crate::model::planetary::MAX_PLANETS;
 use std::f64::consts::FRAC_PI_2;
 
 /// Every per-value rule of every section.
@@ -54,11 +55,25 @@ fn shafts(out: &mut Issues, s: &ShaftsDesign) {
     out.non_negative("shafts.c_pd", s.c_pd);
 }
 
-/// MODEL.md §2, §3: teeth ≥ 1 (the planet count is a relation, stage 2), physical values > 0, dampings ≥ 0, shape factor,
-/// tip relief and pressure angle in range.
+/// Most teeth a gear may have (`zs`, `zp`, `zr`): a ring of 1000 teeth at a shearer's
+/// smallest module (about 6 mm) is 6 m across, wider than the cutting drum; the tooth tables
+/// and the per-tooth error streams of a study are sized by the tooth counts, so they are
+/// bounded before anything is derived.
+pub const MAX_TEETH: u32 = 1000;
+
+/// MODEL.md §2, §3: 1 ≤ teeth ≤ [`MAX_TEETH`], 1 ≤ N ≤ [`MAX_PLANETS`] (sizes first), physical
+/// values > 0, dampings ≥ 0, shape factor, tip relief and pressure angle in range.
 fn planetary(out: &mut Issues, g: &PlanetaryDesign) {
     for (name, z) in [("zs", g.zs), ("zp", g.zp), ("zr", g.zr)] {
         out.at_least(format!("planetary.{name}"), z.into(), 1);
+        out.at_most(format!("planetary.{name}"), z.into(), MAX_TEETH.into(), "MAX_TEETH");
+    }
+    if g.n == 0 || g.n as usize > MAX_PLANETS {
+        out.push(
+            "planetary.n",
+            g.n,
+            format!("must be in 1..={MAX_PLANETS} (MAX_PLANETS)"),
+        );
     }
     let positive = [
         ("module", g.module),

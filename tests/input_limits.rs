@@ -1,0 +1,319 @@
+//! Issue 10: nothing a scenario says can panic, abort or allocate without bound. Sizes and
+//! counts have documented upper bounds checked before anything is allocated or drawn (item
+//! 3), `t_end` is bounded by the step counter (item 2), array fields have their length and
+//! physical fields their physical range (item 8), and a TOML error is a short excerpt (item
+//! 11). Every refusal names the field, its value and what is allowed.
+
+mod common;
+
+use drumdrive::scenario::excerpt::{EXCERPT_CHARS, MESSAGE_CHARS};
+use drumdrive::scenario::{
+    Scenario, ScenarioError, MAX_INCLUSIONS, MAX_INCLUSION_MEAN, MAX_INSTANCES, MAX_RECORDED_ROWS, MAX_STEPS, MAX_TEETH,
+};
+use std::path::Path;
+
+const BASE: &str = include_str!("../scenarios/paper-dynamic.toml");
+const SEAM: &str = include_str!("../scenarios/seam-inclusions.toml");
+
+/// `text` with the first line that starts with `key =` (after `[section]` … the first such
+/// line after the header `section`) set to `key = value`.
+fn set(text: &str, section: &str, key: &str, value: &str) -> String {
+    let at = text.find(section).unwrap_or_else(|| panic!("no {section}"));
+    let rest = &text[at..];
+    let line_at = rest
+        .find(&format!("\n{key} ="))
+        .unwrap_or_else(|| panic!("no {key} in {section}"))
+        + 1;
+    let line_end = rest[line_at..].find('\n').map_or(rest.len(), |i| line_at + i);
+    format!(
+        "{}{}{key} = {value}{}",
+        &text[..at],
+        &rest[..line_at],
+        &rest[line_end..]
+    )
+}
+
+/// The validation message of `text`, which must be invalid.
+fn invalid(text: &str) -> String {
+    match Scenario::from_toml_str(text, "<variant>") {
+        Err(e @ ScenarioError::Invalid { .. }) => e.to_string(),
+        Err(e) => panic!("expected a validation error, got: {e}"),
+        Ok(_) => panic!("expected a validation error, the scenario is valid"),
+    }
+}
+
+/// Asserts that `text` is refused with a message that contains every part.
+fn rejects(text: &str, parts: &[&str]) {
+    let msg = invalid(text);
+    for part in parts {
+        assert!(msg.contains(part), "message lacks {part:?}:\n{msg}");
+    }
+}
+
+fn valid(text: &str) -> Scenario {
+    Scenario::from_toml_str(text, "<variant>").unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Writes `text` to `dir/name` and returns the path as text.
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+/// Every visible (not dot-) entry under `dir`, recursively.
+fn visible_files(dir: &Path) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return vec![];
+    };
+    let mut found = vec![];
+    for e in entries.map(Result::unwrap) {
+        let name = e.file_name().to_string_lossy().to_string();
+        if name.starts_with('.') {
+            continue;
+        }
+        if e.path().is_dir() {
+            found.extend(visible_files(&e.path()));
+        } else {
+            found.push(e.path().display().to_string());
+        }
+    }
+    found
+}
+
+/// Runs the binary with `args`: it must exit 1 with every part in stderr, and leave no
+/// visible file under `out`.
+fn refused_by_binary(args: &[&str], out: &Path, parts: &[&str]) {
+    let r = common::drumdrive(args);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "drumdrive {args:?}:\n{stderr}");
+    for part in parts {
+        assert!(stderr.contains(part), "stderr lacks {part:?}:\n{stderr}");
+    }
+    assert_eq!(visible_files(out), Vec::<String>::new());
+}
+
+// ---- item 2: the step counter ----
+
+#[test]
+fn t_end_beyond_the_step_counter_is_refused() {
+    for (t_end, shown) in [("1e300", "1e300"), ("1.0e14", "100000000000000"), ("10738.0", "10738")] {
+        rejects(
+            &set(BASE, "[run]", "t_end", t_end),
+            &[
+                &format!("run.t_end = {shown}:"),
+                &format!("at most MAX_STEPS = {MAX_STEPS} steps dt = 0.000005 s"),
+                "step counter's range",
+            ],
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let sc = write(dir.path(), "long.toml", &set(BASE, "[run]", "t_end", "1.0e14"));
+    let out = dir.path().join("out");
+    refused_by_binary(
+        &["run", &sc, "--out", out.to_str().unwrap()],
+        &out,
+        &["run.t_end = 100000000000000:"],
+    );
+}
+
+#[test]
+fn t_end_at_the_step_counter_limit_is_accepted() {
+    let t_end = format!("{:?}", MAX_STEPS as f64 * 5e-6);
+    let text = set(&set(BASE, "[run]", "t_end", &t_end), "[run]", "record_every", "1000");
+    assert_eq!(valid(&text).steps(), MAX_STEPS);
+}
+
+#[test]
+fn study_window_beyond_the_step_counter_is_refused() {
+    let study = format!("{BASE}\n[study]\ninstances = 2\nseed = 1\ndesign = \"random\"\nt_from = 0.1\nt_to = 1e30\n");
+    rejects(&study, &["study.t_to = 1e30:", "MAX_STEPS"]);
+}
+
+#[test]
+fn pulse_beyond_the_step_counter_is_refused() {
+    rejects(
+        &set(BASE, "[[load.pulse]]", "t", "1e300"),
+        &["load.pulse[0].t = 1e300:", "MAX_STEPS·dt"],
+    );
+    rejects(
+        &set(BASE, "[[load.pulse]]", "w", "1.0e9"),
+        &["load.pulse[0].t = 1:", "t + w = 1.000000001e9 s", "MAX_STEPS·dt"],
+    );
+}
+
+// ---- item 11: the grid message for large t_end ----
+
+#[test]
+fn whole_number_of_steps_message_does_not_contradict_itself() {
+    // 1e10 s is a whole number of 5 µs steps, but too many: the message says so, not that
+    // it is off the grid.
+    let msg = invalid(&set(BASE, "[run]", "t_end", "1e10"));
+    assert!(msg.contains("MAX_STEPS") && !msg.contains("whole number"), "{msg}");
+    // Near the bound, the rounding of t_end/dt is not taken for an off-grid time …
+    let near = "10000.0";
+    let text = set(&set(BASE, "[run]", "t_end", near), "[run]", "record_every", "1000");
+    assert_eq!(valid(&text).steps(), 2_000_000_000);
+    // … and a time off the grid says by how much.
+    let off = set(&text, "[run]", "t_end", "10000.0000025");
+    rejects(
+        &off,
+        &[
+            "run.t_end = 10000.0000025:",
+            "whole number of steps",
+            "5.0e-1 of a step off the grid",
+        ],
+    );
+}
+
+// ---- item 3: sizes and counts ----
+
+#[test]
+fn rows_a_run_records_are_bounded() {
+    let long = set(BASE, "[run]", "t_end", "100.0");
+    rejects(
+        &long,
+        &[
+            "run.record_every = 1:",
+            "20000001 rows",
+            &format!("MAX_RECORDED_ROWS = {MAX_RECORDED_ROWS}"),
+            "allowed: record_every ≥ 3",
+        ],
+    );
+    valid(&set(&long, "[run]", "record_every", "3"));
+}
+
+#[test]
+fn rows_a_study_instance_replay_records_are_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = write(dir.path(), "seam.toml", &set(SEAM, "[study]", "t_to", "100.0"));
+    let out = dir.path().join("out");
+    refused_by_binary(
+        &["run", &sc, "--out", out.to_str().unwrap(), "--study-instance", "0"],
+        &out,
+        &[
+            "20000001 rows",
+            "MAX_RECORDED_ROWS",
+            "run.record_every = 1 raised to at least 3",
+        ],
+    );
+}
+
+#[test]
+fn tooth_counts_are_bounded() {
+    let huge = [("zs", "4000000000"), ("zp", "4000000000"), ("zr", "4000000000")];
+    let text = huge
+        .iter()
+        .fold(BASE.to_string(), |t, (k, v)| set(&t, "[planetary]", k, v));
+    for key in ["zs", "zp", "zr"] {
+        rejects(
+            &text,
+            &[&format!(
+                "planetary.{key} = 4000000000: must be at most MAX_TEETH = {MAX_TEETH}"
+            )],
+        );
+    }
+}
+
+#[test]
+fn planet_counts_are_bounded_before_the_geometry() {
+    // A planet count beyond MAX_PLANETS is a value rule: refused with the tooth counts, before
+    // any relation between them is computed.
+    let text = set(
+        &set(BASE, "[planetary]", "n", "4000000000"),
+        "[planetary]",
+        "zs",
+        "4000",
+    );
+    rejects(
+        &text,
+        &[
+            "planetary.n = 4000000000: must be in 1..=8",
+            "planetary.zs = 4000: must be at most MAX_TEETH",
+        ],
+    );
+}
+
+#[test]
+fn instances_are_bounded() {
+    let huge = set(SEAM, "[study]", "instances", "1000000000000");
+    rejects(
+        &huge,
+        &[&format!(
+            "study.instances = 1000000000000: must be in 1..={MAX_INSTANCES} (MAX_INSTANCES)"
+        )],
+    );
+    let s = valid(SEAM);
+    let e = s.with_instances(MAX_INSTANCES + 1).unwrap_err().to_string();
+    assert!(e.contains("MAX_INSTANCES"), "{e}");
+}
+
+#[test]
+fn inclusions_per_instance_are_bounded_before_the_pre_pass() {
+    // λ = 1e9/s over the 1 s window: a mean count of 1e9 per instance. Refused at once,
+    // before the plan's pre-pass would draw 1e4 such counts.
+    let started = std::time::Instant::now();
+    rejects(
+        &set(SEAM, "[study.inclusions]", "rate", "1e9"),
+        &[
+            "study.inclusions.rate = 1000000000:",
+            "rate·(t_to − t_from) = 1e9",
+            &format!("MAX_INCLUSION_MEAN = {MAX_INCLUSION_MEAN}"),
+            "rate ≤ 1e3 1/s",
+        ],
+    );
+    assert!(started.elapsed().as_secs() < 5, "{:?}", started.elapsed());
+    let capped = SEAM.replace("rate = 2.0 ", "rate = 2.0\ncap = 9223372036854775807 ");
+    rejects(
+        &capped,
+        &[&format!(
+            "study.inclusions.cap = 9223372036854775807: must be at most MAX_INCLUSIONS = {MAX_INCLUSIONS}"
+        )],
+    );
+}
+
+#[test]
+fn the_default_inclusion_cap_at_the_largest_mean_is_within_the_bound() {
+    let cap = drumdrive::sampling::poisson::cap(MAX_INCLUSION_MEAN);
+    assert!(cap > MAX_INCLUSION_MEAN as u64 && cap <= MAX_INCLUSIONS, "{cap}");
+}
+
+// ---- item 11: TOML errors are short ----
+
+#[test]
+fn deeply_nested_toml_error_is_a_short_excerpt() {
+    let depth = 100_000;
+    let nested = format!("j = {}{}", "[".repeat(depth), "]".repeat(depth));
+    let text = BASE.replace("j = 1200.0", &nested);
+    let err = Scenario::from_toml_str(&text, "<deep>").unwrap_err();
+    assert!(matches!(err, ScenarioError::Parse { .. }));
+    let msg = err.to_string();
+    assert!(
+        msg.len() < 4 * (EXCERPT_CHARS + MESSAGE_CHARS),
+        "{} bytes:\n{msg}",
+        msg.len()
+    );
+    assert!(msg.contains("<deep>") && msg.contains("line 27, column"), "{msg}");
+    assert!(msg.contains("recursion"), "{msg}");
+}
+
+#[test]
+fn long_toml_line_error_keeps_the_caret_under_the_column() {
+    let text = BASE.replace("j = 1200.0", &format!("j = 1200.0 {}", "x".repeat(5000)));
+    let msg = Scenario::from_toml_str(&text, "<long>").unwrap_err().to_string();
+    assert!(msg.len() < 2 * (EXCERPT_CHARS + MESSAGE_CHARS), "{msg}");
+    let lines: Vec<&str> = msg.lines().collect();
+    let shown = lines.iter().find(|l| l.starts_with("27 | ")).expect("the line");
+    let caret = lines.iter().find(|l| l.trim_end().ends_with('^')).expect("a caret");
+    let column = caret.chars().count() - 1;
+    assert_eq!(shown.chars().nth(column), Some('1'), "{msg}");
+    assert!(msg.contains("line 27, column 5"), "{msg}");
+    // Far along a long line the excerpt is centred on the column.
+    let text = BASE.replace("j = 1200.0", &format!("j = \"{}\" x", "y".repeat(5000)));
+    let msg = Scenario::from_toml_str(&text, "<long>").unwrap_err().to_string();
+    assert!(msg.len() < 2 * (EXCERPT_CHARS + MESSAGE_CHARS), "{msg}");
+    let lines: Vec<&str> = msg.lines().collect();
+    let shown = lines.iter().find(|l| l.starts_with("27 | ")).expect("the line");
+    let caret = lines.iter().find(|l| l.trim_end().ends_with('^')).expect("a caret");
+    assert_eq!(shown.chars().nth(caret.chars().count() - 1), Some('x'), "{msg}");
+}
