@@ -48,6 +48,18 @@ pub struct BackendOptions {
 }
 
 impl BackendOptions {
+    /// Why these options contradict each other (`--adapter` with `--backend cpu`, also the
+    /// default), if they do.
+    pub fn usage_error(&self) -> Option<String> {
+        let adapter = self.adapter.as_ref()?;
+        (self.backend == BackendArg::Cpu).then(|| {
+            format!(
+                "--adapter {adapter} names a GPU adapter, but the backend is cpu (the default); \
+                 allowed: --adapter with --backend gpu or --backend auto"
+            )
+        })
+    }
+
     /// Sets up the backend these options name.
     pub fn backend(&self) -> Result<Box<dyn Backend>, BackendError> {
         select(&BackendChoice {

@@ -14,7 +14,8 @@ use crate::backends::BackendError;
 use crate::study::execute::StudyOptions;
 use crate::study::shard::Shard;
 use backend::{BackendOptions, PrecisionArg};
-use clap::{Parser, Subcommand};
+use clap::error::ErrorKind;
+use clap::{CommandFactory, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -65,15 +66,15 @@ enum Command {
         /// Override the study's instance count.
         #[arg(long)]
         instances: Option<u64>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
+        /// Worker threads, 1 to 8 × the available cores (default: all cores).
+        #[arg(long, value_parser = parse_threads)]
         threads: Option<usize>,
         /// Run only the instances i with i mod N = K, into part-K-of-N.parquet.
         #[arg(long, value_name = "K/N", value_parser = parse_shard)]
         shard: Option<Shard>,
-        /// Instances per chunk (one Parquet row group each); default 256 on the CPU, the
+        /// Instances per chunk (one backend batch), 1 to 65536; default 256 on the CPU, the
         /// device's largest on the GPU.
-        #[arg(long)]
+        #[arg(long, value_parser = parse_chunk)]
         chunk: Option<usize>,
         /// Replace this shard's existing part file.
         #[arg(long)]
@@ -108,9 +109,13 @@ enum Command {
     Adapters,
 }
 
-/// Parses the command line and runs the command.
+/// Parses the command line and runs the command. Usage errors, those clap finds and the
+/// combinations [`usage_error`] refuses, exit 2 with clap's message.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Some(message) = usage_error(&cli.command) {
+        Cli::command().error(ErrorKind::ArgumentConflict, message).exit();
+    }
     let result = match cli.command {
         Command::Run {
             scenario,
@@ -184,8 +189,50 @@ fn exit_code(e: &anyhow::Error) -> ExitCode {
     }
 }
 
+/// A combination of arguments that clap's attributes cannot refuse, as a message.
+fn usage_error(command: &Command) -> Option<String> {
+    match command {
+        Command::Run { backend, .. } | Command::Study { backend, .. } => backend.usage_error(),
+        _ => None,
+    }
+}
+
 fn parse_shard(text: &str) -> Result<Shard, String> {
     Shard::parse(text)
+}
+
+/// Most worker threads per available core (`--threads`): more threads than 8 per core only
+/// add stacks and scheduling (the instances are CPU-bound), and `--threads 100000` would
+/// start that many.
+pub const MAX_THREADS_PER_CORE: usize = 8;
+
+/// Most instances per chunk (`--chunk`): twice the GPU's default chunk (32 768), the largest
+/// a backend takes unasked; a chunk's inputs are held in memory at once (about 6 KB each
+/// with the baseline's 188 teeth, up to 0.4 MB with 1000-tooth gears).
+pub const MAX_CHUNK: usize = 65_536;
+
+/// `--threads N`: 1 ≤ N ≤ [`MAX_THREADS_PER_CORE`] × the available cores.
+fn parse_threads(text: &str) -> Result<usize, String> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let max = MAX_THREADS_PER_CORE * cores;
+    bounded_count(
+        text,
+        max,
+        &format!("MAX_THREADS_PER_CORE = {MAX_THREADS_PER_CORE} × {cores} available cores"),
+    )
+}
+
+/// `--chunk N`: 1 ≤ N ≤ [`MAX_CHUNK`].
+fn parse_chunk(text: &str) -> Result<usize, String> {
+    bounded_count(text, MAX_CHUNK, "MAX_CHUNK")
+}
+
+/// A whole number in `1..=max`; the message names the range and what bounds it.
+fn bounded_count(text: &str, max: usize, bound: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(n) if (1..=max).contains(&n) => Ok(n),
+        _ => Err(format!("allowed: a whole number in 1..={max} ({bound})")),
+    }
 }
 
 /// The error and its causes, each cause once (some messages already quote their cause).

@@ -1,6 +1,12 @@
 //! A shard of a study: the instances `i mod N = K`, and the names of its part files.
 
-/// The instances `i` with `i mod n = k` (0 ≤ k < n).
+/// Most shards a study may be split into (`--shard K/N`, `part-K-of-N.parquet`): far more
+/// machines than a study is spread over, and `summarize` lists the missing parts of a split,
+/// so N bounds what it holds and prints. A part name with a larger N is not one drumdrive
+/// writes ([`Shard::from_file_name`] does not take it for a part).
+pub const MAX_SHARDS: u64 = 10_000;
+
+/// The instances `i` with `i mod n = k` (0 ≤ k < n ≤ [`MAX_SHARDS`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Shard {
     pub k: u64,
@@ -11,18 +17,20 @@ impl Shard {
     /// The whole study.
     pub const ALL: Shard = Shard { k: 0, n: 1 };
 
+    /// Shard `k` of `n`, if `0 ≤ k < n ≤ MAX_SHARDS`.
+    pub fn new(k: u64, n: u64) -> Option<Shard> {
+        (k < n && n <= MAX_SHARDS).then_some(Shard { k, n })
+    }
+
     /// Parses `"K/N"`.
     pub fn parse(text: &str) -> Result<Shard, String> {
-        let bad = || format!("--shard {text}: expected K/N with integers 0 ≤ K < N");
+        let bad = || format!("--shard {text}: expected K/N with integers 0 ≤ K < N ≤ {MAX_SHARDS} (MAX_SHARDS)");
         let (k, n) = text.split_once('/').ok_or_else(bad)?;
         let (k, n): (u64, u64) = (
             k.trim().parse().map_err(|_| bad())?,
             n.trim().parse().map_err(|_| bad())?,
         );
-        if n == 0 || k >= n {
-            return Err(bad());
-        }
-        Ok(Shard { k, n })
+        Shard::new(k, n).ok_or_else(bad)
     }
 
     /// This shard's instances of a study of `total`.
@@ -35,14 +43,13 @@ impl Shard {
         format!("part-{}-of-{}.parquet", self.k, self.n)
     }
 
-    /// The shard a [`Shard::file_name`] names; `None` for any other name.
+    /// The shard a [`Shard::file_name`] names; `None` for any other name, also one whose N
+    /// is above [`MAX_SHARDS`] (K is not checked against N here: a directory check's job).
     pub fn from_file_name(name: &str) -> Option<Shard> {
         let rest = name.strip_prefix("part-")?.strip_suffix(".parquet")?;
         let (k, n) = rest.split_once("-of-")?;
-        Some(Shard {
-            k: k.parse().ok()?,
-            n: n.parse().ok()?,
-        })
+        let (k, n) = (k.parse().ok()?, n.parse().ok()?);
+        (n <= MAX_SHARDS).then_some(Shard { k, n })
     }
 
     /// `"K/N"`, as the metadata's `drumdrive.shard` holds it.
