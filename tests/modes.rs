@@ -6,7 +6,7 @@ mod common;
 use drumdrive::model::design::{Design, StiffnessModel};
 use drumdrive::model::modes::{
     absolute, absolute_system, deviation_system, dt_limits, eigenvalues, mesh_frequency_hz, natural_frequencies,
-    report, MeshStiffness,
+    report, MeshStiffness, ModesError,
 };
 use drumdrive::model::params::Params;
 use drumdrive::model::teeth::ToothRecords;
@@ -184,7 +184,7 @@ fn baseline_dt_limits_and_mesh_frequency() {
     let f = mesh_frequency_hz(&p).expect("loaded steady state");
     assert_eq!(rounded(f, 1), 36.4, "{f}");
 
-    let r = report(&p);
+    let r = report(&p).unwrap();
     assert_eq!(r.dt, l);
     assert_eq!(r.mesh_frequency_hz, Some(f));
     assert_eq!(r.mean_hz, deviation_system(&p, MeshStiffness::Mean).frequencies_hz());
@@ -199,4 +199,44 @@ fn no_mesh_frequency_without_a_loaded_steady_state() {
     let mut d = common::baseline_design();
     d.load.m0 = 1e6; // beyond breakdown (about 5240 N·m × 46.2)
     assert_eq!(mesh_frequency_hz(&params(&d)), None);
+}
+
+// ---- issue 10, item 1: modes that f64 cannot carry are an error, not 0 Hz ----
+
+/// The baseline with the sun and planet inertias at f64's smallest normal: the mass matrix's
+/// Cholesky factor is about 1e-154 there, and `L⁻¹·K·L⁻ᵀ` overflows.
+fn tiny_inertias() -> Design {
+    let mut d = common::baseline_design();
+    d.planetary.j_s = f64::MIN_POSITIVE;
+    d.planetary.j_p = f64::MIN_POSITIVE;
+    d
+}
+
+#[test]
+fn modes_of_a_design_with_non_finite_modes_is_an_error() {
+    let p = params(&tiny_inertias());
+    let e = report(&p).unwrap_err();
+    assert!(matches!(e, ModesError::NonFinite { mode: 1, .. }), "{e}");
+    assert!(e.to_string().contains("not finite"), "{e}");
+    assert!(dt_limits(&p).checked().is_err(), "{:?}", dt_limits(&p));
+    assert!(dt_limits(&baseline()).checked().is_ok());
+}
+
+#[test]
+fn modes_command_on_non_finite_modes_exits_1_and_prints_no_frequencies() {
+    let text = std::fs::read_to_string("scenarios/paper-dynamic.toml")
+        .unwrap()
+        .replace("j_s = 0.05 ", "j_s = 2.2250738585072014e-308 ")
+        .replace("j_p = 0.15 ", "j_p = 2.2250738585072014e-308 ");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("tiny.toml");
+    std::fs::write(&path, text).unwrap();
+    let r = common::drumdrive(&["modes", path.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{stderr}");
+    assert!(r.stdout.is_empty(), "{}", String::from_utf8_lossy(&r.stdout));
+    assert!(
+        stderr.contains("planetary.j_s") || stderr.contains("run.dt"),
+        "{stderr}"
+    );
 }

@@ -6,7 +6,7 @@ use std::path::Path;
 
 pub fn modes(path: &Path) -> anyhow::Result<()> {
     let scenario = Scenario::from_path(path)?;
-    let r = report(&scenario.params());
+    let r = report(&scenario.params())?;
     println!("Natural frequencies of the linearised mechanics (MODEL.md §9), Hz");
     println!("{:>4} {:>14} {:>18}", "mode", "mean stiffness", "stiffest instant");
     for (i, (m, s)) in r.mean_hz.iter().zip(&r.stiffest_hz).enumerate() {

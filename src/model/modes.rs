@@ -173,22 +173,35 @@ pub fn absolute_system(p: &Params<f64>, stiffness: MeshStiffness) -> Linearised 
 /// Eigenvalues `ω²` (rad²/s²), ascending, of `K·x = ω²·M·x` for a symmetric positive
 /// definite `m` and symmetric positive semi-definite `k` (MODEL.md §9): the symmetric
 /// eigenvalues of `L⁻¹·K·L⁻ᵀ` with `M = L·Lᵀ`. A free (rigid-body) mode has `ω² = 0` up to
-/// round-off; negative round-off is clamped to 0.
+/// round-off; negative round-off is clamped to 0. Where f64 cannot carry the problem (a mass
+/// matrix that is not numerically positive definite, or `L⁻¹·K·L⁻ᵀ` overflowing, as for
+/// inertias and stiffnesses hundreds of decades apart) every eigenvalue is NaN: callers tell
+/// it by [`ModeReport`]'s checks ([`report`], [`DtLimits::checked`]).
 ///
 /// # Panics
-/// If `m` is not positive definite or the shapes disagree.
+/// If the shapes disagree.
 pub fn eigenvalues(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Vec<f64> {
     assert_eq!(m.shape(), k.shape(), "mass and stiffness matrices differ in shape");
-    let l = Cholesky::new(m.clone()).expect("mass matrix is positive definite").l();
-    let l_inv_k = l.solve_lower_triangular(k).expect("Cholesky factor is regular");
-    // (L⁻¹·K)ᵀ = K·L⁻ᵀ because K is symmetric, so this is L⁻¹·K·L⁻ᵀ.
-    let a = l
-        .solve_lower_triangular(&l_inv_k.transpose())
-        .expect("Cholesky factor is regular");
-    let a = (&a + a.transpose()) * 0.5;
-    let mut w: Vec<f64> = SymmetricEigen::new(a).eigenvalues.iter().map(|&v| v.max(0.0)).collect();
+    let not_carried = vec![f64::NAN; m.nrows()];
+    let Some(a) = reduced(m, k).filter(|a| a.iter().all(|v| v.is_finite())) else {
+        return not_carried;
+    };
+    let mut w: Vec<f64> = SymmetricEigen::new(a)
+        .eigenvalues
+        .iter()
+        .map(|&v| if v < 0.0 { 0.0 } else { v })
+        .collect();
     w.sort_by(f64::total_cmp);
     w
+}
+
+/// The symmetric `L⁻¹·K·L⁻ᵀ` with `M = L·Lᵀ`, if `m` has a Cholesky factor.
+fn reduced(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let l = Cholesky::new(m.clone())?.l();
+    let l_inv_k = l.solve_lower_triangular(k)?;
+    // (L⁻¹·K)ᵀ = K·L⁻ᵀ because K is symmetric, so this is L⁻¹·K·L⁻ᵀ.
+    let a = l.solve_lower_triangular(&l_inv_k.transpose())?;
+    Some((&a + a.transpose()) * 0.5)
 }
 
 /// Undamped natural frequencies `ω/2π`, Hz, ascending, of `K·x = ω²·M·x` ([`eigenvalues`]).
@@ -213,7 +226,45 @@ pub struct DtLimits {
     pub f_max_mean_hz: f64,
 }
 
+/// Why a design's modes or step limits cannot be given: f64 cannot carry its linearised
+/// system (inertias or stiffnesses far outside any drive's, which the scenario's physical
+/// ranges refuse).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModesError {
+    /// A natural frequency is not finite.
+    #[error(
+        "natural frequency {mode} at {stiffness} stiffness is not finite ({value} Hz): f64 \
+         cannot carry the linearised system of this design"
+    )]
+    NonFinite {
+        /// 1-based, ascending.
+        mode: usize,
+        /// `"mean"` or `"stiffest-instant"`.
+        stiffness: &'static str,
+        value: f64,
+    },
+    /// A step limit is not finite and > 0 (no mode above 0 Hz, or one that is not finite).
+    #[error(
+        "the RK4 step limits are not finite and > 0 (largest stable step {max_stable_s} s, \
+         recommended {recommended_s} s): the linearised system has no finite highest mode"
+    )]
+    StepLimit { max_stable_s: f64, recommended_s: f64 },
+}
+
 impl DtLimits {
+    /// These limits, if both are finite and > 0.
+    pub fn checked(self) -> Result<DtLimits, ModesError> {
+        let usable = |s: f64| s.is_finite() && s > 0.0;
+        if usable(self.max_stable_s) && usable(self.recommended_s) {
+            Ok(self)
+        } else {
+            Err(ModesError::StepLimit {
+                max_stable_s: self.max_stable_s,
+                recommended_s: self.recommended_s,
+            })
+        }
+    }
+
     /// From the frequencies (Hz, ascending) at mean stiffness and at the stiffest instant.
     fn from_frequencies(mean_hz: &[f64], stiffest_hz: &[f64]) -> Self {
         let top = |f: &[f64]| *f.last().expect("at least one mode");
@@ -230,6 +281,7 @@ impl DtLimits {
 
 /// The RK4 step limits of `p` (MODEL.md §9): undamped RK4 is stable while `ω·dt ≤ 2√2` for
 /// every mode, the stiffest instant giving the largest `ω`.
+/// NaN where f64 cannot carry the system ([`eigenvalues`]): use [`DtLimits::checked`].
 pub fn dt_limits(p: &Params<f64>) -> DtLimits {
     DtLimits::from_frequencies(
         &deviation_system(p, MeshStiffness::Mean).frequencies_hz(),
@@ -257,14 +309,28 @@ pub struct ModeReport {
     pub mesh_frequency_hz: Option<f64>,
 }
 
-/// Modes, step limits and mesh frequency of `p`.
-pub fn report(p: &Params<f64>) -> ModeReport {
-    let mean_hz = deviation_system(p, MeshStiffness::Mean).frequencies_hz();
-    let stiffest_hz = deviation_system(p, MeshStiffness::Stiffest).frequencies_hz();
-    ModeReport {
-        dt: DtLimits::from_frequencies(&mean_hz, &stiffest_hz),
+/// Modes, step limits and mesh frequency of `p`; an error if a frequency or a step limit is
+/// not finite (a step limit also if it is 0).
+pub fn report(p: &Params<f64>) -> Result<ModeReport, ModesError> {
+    let mean_hz = finite_frequencies(p, MeshStiffness::Mean, "mean")?;
+    let stiffest_hz = finite_frequencies(p, MeshStiffness::Stiffest, "stiffest-instant")?;
+    Ok(ModeReport {
+        dt: DtLimits::from_frequencies(&mean_hz, &stiffest_hz).checked()?,
         mean_hz,
         stiffest_hz,
         mesh_frequency_hz: mesh_frequency_hz(p),
+    })
+}
+
+/// The natural frequencies of `p` at `stiffness` (named `name`), Hz, if all are finite.
+fn finite_frequencies(p: &Params<f64>, stiffness: MeshStiffness, name: &'static str) -> Result<Vec<f64>, ModesError> {
+    let hz = deviation_system(p, stiffness).frequencies_hz();
+    match hz.iter().position(|f| !f.is_finite()) {
+        Some(i) => Err(ModesError::NonFinite {
+            mode: i + 1,
+            stiffness: name,
+            value: hz[i],
+        }),
+        None => Ok(hz),
     }
 }

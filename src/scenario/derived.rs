@@ -20,9 +20,19 @@ pub(super) fn check(d: &Design, run: &RunSection) -> Issues {
 }
 
 /// MODEL.md §9: `dt` at most the largest stable RK4 step `2√2/ωmax` of the linearised
-/// mechanics at the stiffest mesh instant.
+/// mechanics at the stiffest mesh instant, which must be finite and > 0.
 fn stable_step(out: &mut Issues, p: &Params<f64>) {
-    let limits = dt_limits(p);
+    let limits = match dt_limits(p).checked() {
+        Ok(limits) => limits,
+        Err(e) => {
+            out.push(
+                "run.dt",
+                p.dt,
+                format!("cannot be checked against the RK4 stability limit: {e}"),
+            );
+            return;
+        }
+    };
     if p.dt > limits.max_stable_s {
         let rule = format!(
             "above the largest stable RK4 step {:.3e} s (2√2/ωmax at the stiffest mesh instant, \
