@@ -317,3 +317,266 @@ fn long_toml_line_error_keeps_the_caret_under_the_column() {
     let caret = lines.iter().find(|l| l.trim_end().ends_with('^')).expect("a caret");
     assert_eq!(shown.chars().nth(caret.chars().count() - 1), Some('x'), "{msg}");
 }
+
+// ---- item 8: array lengths and physical ranges ----
+
+/// A `[fatigue]` section with shaft and tooth damage (the README's).
+const FATIGUE: &str = "\n[fatigue]\nlevels = 64\n[fatigue.range]\nmesh_n = [-1.0e4, 3.0e5]\n\
+    sun_shaft_nm = [-1.0e4, 6.0e4]\ndrum_shaft_nm = [-1.0e4, 3.0e5]\n[fatigue.tooth]\nc_f = 2600.0\n\
+    c_h = 1.9e6\n[fatigue.shaft]\nsun_shear_per_nm = 2.0e3\ndrum_shear_per_nm = 4.0e2\nk = 5.0\n\
+    n_knee = 2.0e6\nendurance_limit = 2.0e8\nultimate_strength = 1.0e9\n";
+
+/// The loaded baseline (fatigue damage needs a window outside the start transient) with
+/// [`FATIGUE`].
+fn with_fatigue() -> String {
+    format!(
+        "{}{FATIGUE}",
+        BASE.replace("start = \"synchronous\"", "start = \"loaded\"")
+    )
+}
+
+#[test]
+fn array_fields_with_extra_elements_are_errors() {
+    valid(&with_fatigue());
+    for (key, array, length) in [
+        ("mesh_n", "[-1.0e4, 3.0e5, 7.0]", "invalid length 3"),
+        ("sun_shaft_nm", "[1.0]", "invalid length 1"),
+        ("drum_shaft_nm", "[]", "invalid length 0"),
+    ] {
+        let text = set(&with_fatigue(), "[fatigue.range]", key, array);
+        let err = Scenario::from_toml_str(&text, "<variant>").unwrap_err();
+        assert!(matches!(err, ScenarioError::Parse { .. }), "{err}");
+        let msg = err.to_string();
+        for part in [length, "[lo, hi] of 2 numbers", key] {
+            assert!(msg.contains(part), "message lacks {part:?}:\n{msg}");
+        }
+    }
+}
+
+/// `(section, key, a value beyond the range, the range as the message gives it)` for every
+/// real field of the physical sections with a range (both ends where the sign rule leaves one).
+const BEYOND: [(&str, &str, &str, &str); 44] = [
+    ("[motor]", "u", "1e300", "[1, 1e4] V"),
+    ("[motor]", "u", "0.5", "[1, 1e4] V"),
+    ("[motor]", "f", "1.0e6", "[1, 400] Hz"),
+    ("[motor]", "f", "0.01", "[1, 400] Hz"),
+    ("[motor]", "rs", "1e-300", "[1e-5, 100] Ω"),
+    ("[motor]", "rr", "1000.0", "[1e-5, 100] Ω"),
+    ("[motor]", "lls", "2.0", "[1e-6, 1] H"),
+    ("[motor]", "llr", "1e-9", "[1e-6, 1] H"),
+    ("[motor]", "lm", "1.0e3", "[1e-5, 10] H"),
+    ("[shafts]", "j_mpe", "1e-300", "[0.001, 1e4] kg·m²"),
+    ("[shafts]", "i_mp", "1000.0", "[0.1, 100]"),
+    ("[shafts]", "i_mp", "0.01", "[0.1, 100]"),
+    ("[shafts]", "k_mpe", "1e300", "[1000, 1e10] N·m/rad"),
+    ("[shafts]", "k_mpe", "1.0", "[1000, 1e10] N·m/rad"),
+    ("[shafts]", "c_mpe", "1e300", "[0, 1e8] N·m·s/rad"),
+    ("[shafts]", "k_pd", "1e12", "[1000, 1e11] N·m/rad"),
+    ("[shafts]", "c_pd", "1e9", "[0, 1e8] N·m·s/rad"),
+    ("[drum]", "j", "1e6", "[1, 1e5] kg·m²"),
+    ("[drum]", "j", "0.5", "[1, 1e5] kg·m²"),
+    ("[planetary]", "module", "1.0", "[1e-4, 0.1] m"),
+    ("[planetary]", "module", "1e-5", "[1e-4, 0.1] m"),
+    ("[planetary]", "face_width", "3.0", "[0.001, 2] m"),
+    ("[planetary]", "k_sp", "1e13", "[1e6, 1e12] N/m"),
+    ("[planetary]", "k_pr", "1e5", "[1e6, 1e12] N/m"),
+    ("[planetary]", "zeta_m", "2.0", "[0, 1]"),
+    ("[planetary]", "j_s", "1e-300", "[1e-5, 1e4] kg·m²"),
+    ("[planetary]", "j_p", "1e5", "[1e-5, 1e4] kg·m²"),
+    ("[planetary]", "j_r", "1e9", "[1e-5, 1e4] kg·m²"),
+    ("[planetary]", "j_c", "1e-6", "[1e-5, 1e4] kg·m²"),
+    ("[planetary]", "m_p", "1e9", "[0.01, 1e4] kg"),
+    ("[planetary]", "m_p", "0.001", "[0.01, 1e4] kg"),
+    ("[planetary]", "k_ring", "1e13", "[1000, 1e12] N·m/rad"),
+    ("[planetary]", "c_ring", "1e9", "[0, 1e8] N·m·s/rad"),
+    ("[errors]", "f_fa", "0.01", "[0, 0.001] m"),
+    ("[errors]", "f_pt", "-0.01", "[-0.001, 0.001] m"),
+    (
+        "[errors]",
+        "phi",
+        "100.0",
+        "[-6.283185307179586, 6.283185307179586] rad",
+    ),
+    ("[load]", "m0", "1e8", "[1, 1e7] N·m"),
+    ("[load]", "m0", "0.5", "[1, 1e7] N·m"),
+    ("[load]", "beta", "6.0", "[0, 5]"),
+    ("[[load.pulse]]", "a", "1e300", "[-1, 100]"),
+    ("[[load.pulse]]", "a", "101.0", "[-1, 100]"),
+    ("[planetary]", "alpha", "1e300", "(0, π/2)"),
+    ("[planetary]", "shape_a", "1e300", "[0, 1)"),
+    ("[planetary]", "tip_relief", "1e300", "[0, 0.5]"),
+];
+
+#[test]
+fn finite_but_absurd_values_are_refused_with_their_physical_range() {
+    for (section, key, value, range) in BEYOND {
+        let text = set(BASE, section, key, value);
+        let table = section.trim_matches(['[', ']']);
+        let field = if section.starts_with("[[") {
+            format!("{table}[0].{key}")
+        } else {
+            format!("{table}.{key}")
+        };
+        let msg = match Scenario::from_toml_str(&text, "<variant>") {
+            Err(e) => e.to_string(),
+            Ok(_) => panic!("{field} = {value} was accepted"),
+        };
+        assert!(msg.contains(&format!("{field} =")), "{section} {key} = {value}:\n{msg}");
+        assert!(
+            msg.contains(range),
+            "{section} {key} = {value}: message lacks {range:?}:\n{msg}"
+        );
+        if !matches!(key, "alpha" | "shape_a" | "tip_relief") {
+            assert!(msg.contains("physical range"), "{msg}");
+        }
+    }
+}
+
+#[test]
+fn kloss_backlash_gamma_and_tooth_overrides_have_physical_ranges() {
+    let kloss = BASE.replace("model = \"dq\"", "model = \"kloss\"\nmk = 5000.0\nsk = 0.07");
+    valid(&kloss);
+    rejects(
+        &set(&kloss, "[motor]", "mk", "1e7"),
+        &["motor.mk = 10000000:", "[1, 1e6] N·m"],
+    );
+    rejects(&set(&kloss, "[motor]", "sk", "1.5"), &["motor.sk = 1.5:", "[0, 1]"]);
+    let planetary = |line: &str| BASE.replace("[planetary]", &format!("[planetary]\n{line}"));
+    valid(&planetary("backlash = 1.0e-4\ngamma_rs = 0.25"));
+    rejects(
+        &planetary("backlash = 0.5"),
+        &["planetary.backlash = 0.5:", "[0, 0.01] m"],
+    );
+    rejects(
+        &planetary("gamma_rs = 1e300"),
+        &["planetary.gamma_rs = 1e300:", "[-1, 1] mesh cycles"],
+    );
+    let tooth = |line: &str| format!("{BASE}\n[[errors.tooth]]\ngear = \"sun\"\ntooth = 3\n{line}\n");
+    rejects(&tooth("f_fa = 1.0"), &["errors.tooth[0].f_fa = 1:", "[0, 0.001] m"]);
+    rejects(
+        &tooth("f_pt = -1e300"),
+        &["errors.tooth[0].f_pt = -1e300:", "[-0.001, 0.001] m"],
+    );
+    rejects(&tooth("phi = 7.0"), &["errors.tooth[0].phi = 7:", "rad"]);
+}
+
+#[test]
+fn pole_pairs_and_picks_are_bounded() {
+    use drumdrive::scenario::{MAX_PICKS, MAX_POLE_PAIRS};
+    rejects(
+        &set(BASE, "[motor]", "p", "4000000000"),
+        &[&format!(
+            "motor.p = 4000000000: must be at most MAX_POLE_PAIRS = {MAX_POLE_PAIRS}"
+        )],
+    );
+    let ripple = BASE.replace("beta = 0.0", "beta = 0.0\na_pick = 0.05\nn_pick = 4000000000");
+    rejects(
+        &ripple,
+        &[&format!(
+            "load.n_pick = 4000000000: must be at most MAX_PICKS = {MAX_PICKS}"
+        )],
+    );
+    let ripple = BASE.replace("beta = 0.0", "beta = 0.0\na_pick = 2.0\nn_pick = 36");
+    rejects(&ripple, &["load.a_pick = 2:", "[0, 1]"]);
+}
+
+#[test]
+fn table_motor_values_have_physical_ranges() {
+    let table = |speed: &str, torque: &str| {
+        let text = BASE.replace("model = \"dq\"", "model = \"table\"");
+        format!("{text}\n[motor.table]\nspeed = {speed}\ntorque = {torque}\n")
+    };
+    valid(&table("[0.0, 140.0, 150.0, 157.1]", "[3000.0, 5000.0, 3000.0, -100.0]"));
+    rejects(
+        &table("[0.0, 140.0, 1e300]", "[1.0, 2.0, 3.0]"),
+        &["motor.table.speed[2] = 1e300:", "[-1e4, 1e4] rad/s"],
+    );
+    rejects(
+        &table("[0.0, 140.0, 157.0]", "[1.0, -1e300, 3.0]"),
+        &["motor.table.torque[1] = -1e300:", "[-1e6, 1e6] N·m"],
+    );
+}
+
+#[test]
+fn fatigue_values_have_physical_ranges() {
+    let cases = [
+        (
+            "[fatigue.tooth]",
+            "c_f",
+            "1e300",
+            "fatigue.tooth.c_f = 1e300:",
+            "[1, 1e7] Pa/N",
+        ),
+        (
+            "[fatigue.tooth]",
+            "c_h",
+            "1.0",
+            "fatigue.tooth.c_h = 1:",
+            "[1000, 1e9] Pa/√N",
+        ),
+        ("[fatigue.shaft]", "k", "1e300", "fatigue.shaft.k = 1e300:", "[1, 50]"),
+        (
+            "[fatigue.shaft]",
+            "n_knee",
+            "1e300",
+            "fatigue.shaft.n_knee = 1e300:",
+            "[1000, 1e11] cycles",
+        ),
+        (
+            "[fatigue.shaft]",
+            "sun_shear_per_nm",
+            "1e300",
+            "sun_shear_per_nm = 1e300:",
+            "[0.01, 1e8] Pa/(N·m)",
+        ),
+        (
+            "[fatigue.shaft]",
+            "endurance_limit",
+            "1.0",
+            "endurance_limit = 1:",
+            "[1e6, 1e10] Pa",
+        ),
+        (
+            "[fatigue.shaft]",
+            "ultimate_strength",
+            "1e300",
+            "ultimate_strength = 1e300:",
+            "[1e6, 1e10] Pa",
+        ),
+    ];
+    for (section, key, value, field, range) in cases {
+        rejects(&set(&with_fatigue(), section, key, value), &[field, range]);
+    }
+    let tooth_k = with_fatigue().replace("c_h = 1.9e6", "c_h = 1.9e6\nbending_k = 1e300");
+    rejects(&tooth_k, &["fatigue.tooth.bending_k = 1e300:", "[1, 50]"]);
+    let life = with_fatigue().replace("levels = 64", "levels = 64\ntarget_life_h = 1e300");
+    rejects(&life, &["fatigue.target_life_h = 1e300:", "[0, 1e7] h"]);
+    for (array, shown) in [
+        ("[-1e300, 3.0e5]", "[-1e300, 300000]"),
+        ("[0.0, 1.0e-9]", "[0, 0.000000001]"),
+    ] {
+        let text = set(&with_fatigue(), "[fatigue.range]", "mesh_n", array);
+        rejects(
+            &text,
+            &[
+                &format!("fatigue.range.mesh_n = {shown}:"),
+                "MAX_RANGE_END",
+                "MIN_RANGE_WIDTH",
+            ],
+        );
+    }
+}
+
+#[test]
+fn shaft_ultimate_strength_below_the_endurance_limit_is_refused() {
+    let text = set(&with_fatigue(), "[fatigue.shaft]", "ultimate_strength", "1.0e8");
+    rejects(
+        &text,
+        &[
+            "fatigue.shaft.ultimate_strength = 100000000:",
+            "must be above shaft.endurance_limit = 200000000 Pa",
+        ],
+    );
+    let equal = set(&with_fatigue(), "[fatigue.shaft]", "ultimate_strength", "2.0e8");
+    rejects(&equal, &["fatigue.shaft.ultimate_strength = 200000000:"]);
+}

@@ -2,9 +2,12 @@
 //! the scenario file. Plain data with serde derives (the scenario module reads it from TOML);
 //! no derived quantities live here — [`crate::model::params`] computes those.
 //!
-//! SI units throughout, angles in rad. Each field's doc gives its unit and where MODEL.md
-//! uses it; `scenario::validate` enforces the allowed ranges (physical values finite
-//! and > 0, dampings ≥ 0, unless a field says otherwise).
+//! SI units throughout, angles in rad. Each field's doc gives its unit, where MODEL.md uses
+//! it and its physical range: what a real shearer's drum drive cannot fall outside of, with
+//! the reason (the baseline of MODEL.md §7 is a 300 kW, 1140 V cutting unit; the ranges are
+//! decades wider than any shearer, and narrow enough that f64 carries every derived quantity).
+//! `scenario::validate` enforces them (physical values finite and > 0, dampings ≥ 0, unless a
+//! field says otherwise).
 
 use serde::{Deserialize, Serialize};
 
@@ -28,26 +31,33 @@ pub enum MotorModel {
 pub struct MotorDesign {
     /// Which motor model drives the shaft.
     pub model: MotorModel,
-    /// Phase rms supply voltage `U`, V (1140 V line ⇒ 658.2 V phase).
+    /// Phase rms supply voltage `U`, V (1140 V line ⇒ 658.2 V phase), in [1, 1e4]: shearer
+    /// motors run at 1140 V, 3.3 kV or 4.16 kV line (658 to 2400 V phase).
     pub u: f64,
-    /// Supply frequency `f`, Hz.
+    /// Supply frequency `f`, Hz, in [1, 400]: 50 or 60 Hz mains, 5 to 100 Hz from a converter;
+    /// 400 Hz is an aircraft supply.
     pub f: f64,
-    /// Pole pairs `p` (integer).
+    /// Pole pairs `p` (integer), 1 ..= `MAX_POLE_PAIRS` (24, 125 rpm at 50 Hz; cutting motors
+    /// have 2).
     pub p: u32,
-    /// Stator resistance `Rs`, Ω.
+    /// Stator resistance `Rs`, Ω, in [1e-5, 100]: 0.036 Ω at 300 kW; megawatt machines have
+    /// milliohms, motors of a few kW ohms.
     pub rs: f64,
-    /// Referred rotor resistance `Rr`, Ω.
+    /// Referred rotor resistance `Rr`, Ω, in [1e-5, 100] (as `Rs`).
     pub rr: f64,
-    /// Stator leakage inductance `Lls`, H.
+    /// Stator leakage inductance `Lls`, H, in [1e-6, 1] (1.14 mH at 300 kW).
     pub lls: f64,
-    /// Referred rotor leakage inductance `Llr`, H.
+    /// Referred rotor leakage inductance `Llr`, H, in [1e-6, 1].
     pub llr: f64,
-    /// Magnetising inductance `Lm`, H.
+    /// Magnetising inductance `Lm`, H, in [1e-5, 10] (34 mH at 300 kW; tens of henries
+    /// belong to no motor that drives a drum).
     pub lm: f64,
-    /// Kloss breakdown torque `Mk`, N·m, > 0 (default: the circuit's breakdown torque, §9).
+    /// Kloss breakdown torque `Mk`, N·m, in [1, 1e6] (5240 N·m at 300 kW; 1e6 N·m is 200
+    /// times that) (default: the circuit's breakdown torque, §9).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mk: Option<f64>,
-    /// Kloss breakdown slip `sk`, 1, > 0 (default: the circuit's breakdown slip, §9).
+    /// Kloss breakdown slip `sk`, 1, in (0, 1]: breakdown lies between synchronous speed and
+    /// standstill (0.07 for the baseline) (default: the circuit's breakdown slip, §9).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sk: Option<f64>,
     /// Measured characteristic, required for `model = "table"`.
@@ -59,9 +69,11 @@ pub struct MotorDesign {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TorqueTable {
-    /// Motor shaft speeds, rad/s, at least 2, finite and strictly increasing.
+    /// Motor shaft speeds, rad/s, at least 2, finite and strictly increasing, in [−1e4, 1e4]
+    /// (95 000 rpm either way; a 50 Hz two-pole-pair motor turns at 157 rad/s).
     pub speed: Vec<f64>,
-    /// Electromagnetic torque at each speed (one per speed), N·m, finite.
+    /// Electromagnetic torque at each speed (one per speed), N·m, finite, in [−1e6, 1e6] (as
+    /// `mk`).
     pub torque: Vec<f64>,
 }
 
@@ -69,17 +81,21 @@ pub struct TorqueTable {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShaftsDesign {
-    /// Motor rotor plus parallel-stage inertia on the motor shaft `Jmpe`, kg·m².
+    /// Motor rotor plus parallel-stage inertia on the motor shaft `Jmpe`, kg·m², in
+    /// [1e-3, 1e4] (8 kg·m² at 300 kW).
     pub j_mpe: f64,
-    /// Parallel-stage ratio `imp` (motor speed over sun speed), 1.
+    /// Parallel-stage ratio `imp` (motor speed over sun speed), 1, in [0.1, 100] (8.8; a
+    /// parallel stage of two or three spur pairs reduces up to about 30).
     pub i_mp: f64,
-    /// Motor-to-sun connection stiffness `kmpe`, referred to the sun side, N·m/rad.
+    /// Motor-to-sun connection stiffness `kmpe`, referred to the sun side, N·m/rad, in
+    /// [1e3, 1e10] (1e6 for the baseline's shafts and couplings).
     pub k_mpe: f64,
-    /// Motor-to-sun connection damping `cmpe`, sun side, N·m·s/rad.
+    /// Motor-to-sun connection damping `cmpe`, sun side, N·m·s/rad, in [0, 1e8] (1.9e3; 1e8
+    /// is beyond critical for every stiffness and inertia in range).
     pub c_mpe: f64,
-    /// Carrier-to-drum shaft stiffness `kpd`, N·m/rad.
+    /// Carrier-to-drum shaft stiffness `kpd`, N·m/rad, in [1e3, 1e11] (8e6).
     pub k_pd: f64,
-    /// Carrier-to-drum shaft damping `cpd`, N·m·s/rad.
+    /// Carrier-to-drum shaft damping `cpd`, N·m·s/rad, in [0, 1e8] (2.8e4).
     pub c_pd: f64,
 }
 
@@ -87,7 +103,8 @@ pub struct ShaftsDesign {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DrumDesign {
-    /// Drum inertia `Jd`, kg·m².
+    /// Drum inertia `Jd`, kg·m², in [1, 1e5]: 1200 kg·m² for a 2 m, 5 t drum; 1e5 would be a
+    /// 10 m drum.
     pub j: f64,
 }
 
@@ -106,20 +123,23 @@ pub enum StiffnessModel {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanetaryDesign {
-    /// Sun teeth `zs`.
+    /// Sun teeth `zs`, 1 ..= `MAX_TEETH` (1000: a ring of 1000 teeth at a 6 mm module is 6 m
+    /// across, wider than the drum).
     pub zs: u32,
-    /// Planet teeth `zp`.
+    /// Planet teeth `zp`, 1 ..= `MAX_TEETH`.
     pub zp: u32,
-    /// Ring teeth `zr`; must equal `zs + 2·zp`.
+    /// Ring teeth `zr`, 1 ..= `MAX_TEETH`; must equal `zs + 2·zp`.
     pub zr: u32,
     /// Number of planets `N`, 1 ≤ N ≤ `MAX_PLANETS`; `(zs + zr)/N` must be an integer (equal
     /// spacing) and adjacent planets' tip circles must not overlap.
     pub n: u32,
-    /// Module `m`, m.
+    /// Module `m`, m, in [1e-4, 0.1] (8 mm; shearer planetary stages have 6 to 16 mm, ISO 54
+    /// ends at 50 mm).
     pub module: f64,
     /// Pressure angle `α`, rad, in (0, π/2) (20° = 0.3490658503988659).
     pub alpha: f64,
-    /// Face width, m. Not used by the torsional model; kept for stress post-processing.
+    /// Face width, m, in [1e-3, 2] (0.12 m). Not used by the torsional model; kept for stress
+    /// post-processing.
     pub face_width: f64,
     /// Sun–planet contact ratio `εE`, in [1, `MAX_PAIRS`); computed from the geometry (§2)
     /// when absent.
@@ -129,38 +149,43 @@ pub struct PlanetaryDesign {
     /// when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub eps_pr: Option<f64>,
-    /// Mean sun–planet mesh stiffness `k̄E`, N/m.
+    /// Mean sun–planet mesh stiffness `k̄E`, N/m, in [1e6, 1e12]: ISO 6336's `cγ` of about
+    /// 20 N/(mm·µm) over a face of up to 2 m is 4e10 N/m (the baseline's 2.4e9).
     pub k_sp: f64,
-    /// Mean planet–ring mesh stiffness `k̄I`, N/m.
+    /// Mean planet–ring mesh stiffness `k̄I`, N/m, in [1e6, 1e12] (as `k_sp`).
     pub k_pr: f64,
-    /// Mesh damping ratio `ζm`, 1, ≥ 0: `cm = 2·ζm·sqrt(k̄·me)`.
+    /// Mesh damping ratio `ζm`, 1, in [0, 1]: `cm = 2·ζm·sqrt(k̄·me)` (0.02 to 0.1 for gear
+    /// meshes; a mesh is never damped beyond critical).
     pub zeta_m: f64,
     /// Single-pair stiffness shape factor `a`, 1 (in [0, 1)).
     pub shape_a: f64,
     /// Tip-relief length `ξr` as a fraction of the contact zone, 1 (in [0, 0.5]).
     pub tip_relief: f64,
-    /// Phase `γrs` of a planet's ring mesh against its sun mesh, mesh cycles, finite
-    /// (default 0).
+    /// Phase `γrs` of a planet's ring mesh against its sun mesh, mesh cycles, in [−1, 1]:
+    /// only its fraction matters, and [−1, 1] holds every phase either way round (default 0).
     #[serde(default)]
     pub gamma_rs: f64,
-    /// Backlash `b`, m, > 0; absent: no back-side contact.
+    /// Backlash `b`, m, in (0, 0.01]: gear backlash is tenths of a millimetre, 10 mm would be
+    /// a broken tooth; absent: no back-side contact.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub backlash: Option<f64>,
     /// Fluctuating (per-pair) or mean mesh stiffness.
     pub stiffness: StiffnessModel,
-    /// Sun inertia `Js`, kg·m².
+    /// Sun inertia `Js`, kg·m², in [1e-5, 1e4] (0.05); the same range for every gear and
+    /// the carrier: a gear of 1e4 kg·m² is a 4 m, 5 t wheel.
     pub j_s: f64,
-    /// Planet inertia about its own axis `Jp`, kg·m².
+    /// Planet inertia about its own axis `Jp`, kg·m², in [1e-5, 1e4] (0.15).
     pub j_p: f64,
-    /// Ring inertia `Jr`, kg·m².
+    /// Ring inertia `Jr`, kg·m², in [1e-5, 1e4] (5.0).
     pub j_r: f64,
-    /// Carrier inertia `Jc` (without the planets' masses), kg·m².
+    /// Carrier inertia `Jc` (without the planets' masses), kg·m², in [1e-5, 1e4] (3.0).
     pub j_c: f64,
-    /// Planet mass `mp`, kg.
+    /// Planet mass `mp`, kg, in [0.01, 1e4]: 28 kg; the planets of a wind turbine's gearbox
+    /// weigh about a tonne.
     pub m_p: f64,
-    /// Ring support torsional stiffness `kθr`, N·m/rad.
+    /// Ring support torsional stiffness `kθr`, N·m/rad, in [1e3, 1e12] (1e9).
     pub k_ring: f64,
-    /// Ring support torsional damping `cθr`, N·m·s/rad.
+    /// Ring support torsional damping `cθr`, N·m·s/rad, in [0, 1e8] (7.07e3).
     pub c_ring: f64,
 }
 
@@ -187,11 +212,13 @@ pub enum Flank {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ErrorsDesign {
-    /// Profile form deviation amplitude `f_fα`, m, ≥ 0 (sine amplitude, not peak-to-peak).
+    /// Profile form deviation amplitude `f_fα`, m, in [0, 1e-3] (sine amplitude, not
+    /// peak-to-peak): ISO 1328-1 class 11 allows about 80 µm at an 8 mm module; 1 mm is a
+    /// broken flank.
     pub f_fa: f64,
-    /// Pitch deviation `f_pt`, m.
+    /// Pitch deviation `f_pt`, m, in [−1e-3, 1e-3] (as `f_fa`).
     pub f_pt: f64,
-    /// Phase `φ` of the form deviation, rad.
+    /// Phase `φ` of the form deviation, rad, in [−2π, 2π]: every phase either way round.
     pub phi: f64,
     /// Per-tooth overrides.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -213,13 +240,13 @@ pub struct ToothError {
     /// absent: both flanks.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub flank: Option<Flank>,
-    /// Pitch deviation, m (replaces the default when given).
+    /// Pitch deviation, m, in [−1e-3, 1e-3] (replaces the default when given).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub f_pt: Option<f64>,
-    /// Form deviation amplitude, m (replaces the default when given).
+    /// Form deviation amplitude, m, in [0, 1e-3] (replaces the default when given).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub f_fa: Option<f64>,
-    /// Form deviation phase, rad (replaces the default when given).
+    /// Form deviation phase, rad, in [−2π, 2π] (replaces the default when given).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phi: Option<f64>,
 }
@@ -228,11 +255,13 @@ pub struct ToothError {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PulseDesign {
-    /// Start time `tk`, s, ≥ 0.
+    /// Start time `tk`, s, ≥ 0; the pulse's end `tk + wk` within `MAX_STEPS` steps (the step
+    /// counters' range).
     pub t: f64,
     /// Width `wk` (start of rise to end of fall), s, > 0.
     pub w: f64,
-    /// Amplitude `Ak` relative to `M0`, 1, > −1 (1.0 doubles the load).
+    /// Amplitude `Ak` relative to `M0`, 1, in (−1, 100] (1.0 doubles the load; rock bands and
+    /// inclusions raise it a few times, 101 times the base load stalls any drive).
     pub a: f64,
     /// Rise (and fall) time `τk`, s; 0 is a rectangle; at most `wk/2`.
     #[serde(default)]
@@ -243,16 +272,21 @@ pub struct PulseDesign {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LoadDesign {
-    /// Base load torque `M0`, N·m.
+    /// Base load torque `M0`, N·m, in [1, 1e7] (70 kN·m at 300 kW; the largest shearer drums
+    /// take a few hundred kN·m).
     pub m0: f64,
-    /// Speed exponent `β`, 1, ≥ 0: 0 is a load independent of speed, 1 a constant haulage
-    /// speed. β ≠ 0 needs a loaded steady state (base load below the breakdown torque).
+    /// Speed exponent `β`, 1, in [0, 5]: 0 is a load independent of speed, 1 a constant
+    /// haulage speed (the chip thickness grows as the drum slows; 5 would be a load that
+    /// rises 32-fold when the drum halves). β ≠ 0 needs a loaded steady state (base load
+    /// below the breakdown torque).
     #[serde(default)]
     pub beta: f64,
-    /// Pick-passing ripple amplitude `apick` relative to `M0`, 1, ≥ 0 (default 0).
+    /// Pick-passing ripple amplitude `apick` relative to `M0`, 1, in [0, 1]: picks ripple the
+    /// load, at 1 it touches zero once a pick (default 0).
     #[serde(default)]
     pub a_pick: f64,
-    /// Picks per drum revolution `npick`, ≥ 1 when `a_pick > 0`.
+    /// Picks per drum revolution `npick`, ≥ 1 when `a_pick > 0`, at most `MAX_PICKS` (1000;
+    /// drums carry 30 to 80 picks).
     #[serde(default)]
     pub n_pick: u32,
     /// Load pulses.

@@ -22,12 +22,13 @@
 //! ultimate_strength = 6.0e8         # Pa
 //! ```
 
-use super::issues::Issues;
+use super::issues::{physical, real, Issues, Physical};
 use crate::fatigue::levels::{Levels, MAX_LEVELS};
 use crate::fatigue::record::{check_extrapolation, FatigueConfig, ShaftsSn};
 use crate::fatigue::sn::{MinerRule, ShaftSn, SnCurve, ToothSn, ISO6336_BENDING, ISO6336_CONTACT};
 use crate::model::initial::Start;
-use serde::{Deserialize, Serialize};
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer, Serialize};
 
 /// `[fatigue]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -37,7 +38,8 @@ pub struct FatigueSection {
     #[serde(default = "default_levels")]
     pub levels: u32,
     pub range: FatigueRanges,
-    /// Target life, h (finite, > 0): a life below it is a failure. Needs tooth or shaft damage.
+    /// Target life, h, in (0, 1e7] (1e7 h is 1141 years): a life below it is a failure.
+    /// Needs tooth or shaft damage.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub target_life_h: Option<f64>,
     /// Tooth damage; absent: spectra only.
@@ -52,18 +54,38 @@ fn default_levels() -> u32 {
     64
 }
 
-/// `[fatigue.range]`: `[lo, hi]` of each signal's levels (finite, `lo < hi`). Samples outside
+/// `[fatigue.range]`: `[lo, hi]` of each signal's levels, exactly two numbers, finite, within
+/// ±[`MAX_RANGE_END`] and at least [`MIN_RANGE_WIDTH`] apart (`lo < hi`). Samples outside
 /// are counted on the end levels and reported as clamped.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FatigueRanges {
     /// Every sun–planet and planet–ring mesh force, and the tooth engagement peaks, N;
     /// `lo ≤ 0 < hi` (an engagement is the cycle from zero force to its peak).
+    #[serde(deserialize_with = "pair")]
     pub mesh_n: [f64; 2],
     /// Sun-shaft torque `Ts`, N·m.
+    #[serde(deserialize_with = "pair")]
     pub sun_shaft_nm: [f64; 2],
     /// Drum-shaft (carrier-to-drum) torque `Tc`, N·m.
+    #[serde(deserialize_with = "pair")]
     pub drum_shaft_nm: [f64; 2],
+}
+
+/// Largest magnitude of a level range's end, N or N·m: a giganewton (or GN·m) is four
+/// orders beyond the mesh forces and shaft torques of any shearer (the baseline's are 55 kN
+/// and 70 kN·m), and the levels are placed in f32.
+pub const MAX_RANGE_END: f64 = 1e9;
+
+/// Smallest width `hi − lo` of a level range, N or N·m: a millinewton is no load range of a
+/// drive train, and the f32 inverse level width stays finite.
+pub const MIN_RANGE_WIDTH: f64 = 1e-3;
+
+/// `[lo, hi]` as exactly two numbers: serde's fixed-size arrays would take the first two of a
+/// longer TOML array and drop the rest.
+fn pair<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    <[f64; 2]>::try_from(v.as_slice()).map_err(|_| D::Error::invalid_length(v.len(), &"an array [lo, hi] of 2 numbers"))
 }
 
 /// `[fatigue.tooth]`: tooth stresses from pair forces and the S–N curves, defaults from
@@ -72,33 +94,37 @@ pub struct FatigueRanges {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ToothSection {
-    /// Tooth-root bending stress per pair force `cF` (`σF = cF·F`), Pa/N, > 0. No default.
+    /// Tooth-root bending stress per pair force `cF` (`σF = cF·F`), Pa/N, in [1, 1e7]
+    /// (`YF·YS/(b·m)`: 2.6e3 for the baseline's 8 mm module and 120 mm face; the range
+    /// brackets faces and modules from a millimetre to a metre). No default.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub c_f: Option<f64>,
     /// Contact stress per square root of the pair force `cH` (`σH = cH·√F`, Hertz), Pa/√N,
-    /// > 0. No default.
+    /// in [1e3, 1e9] (1.9e6 for the baseline). No default.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub c_h: Option<f64>,
     /// Below the knee: `"original"` (no damage, default), `"elementary"` (slope continued) or
     /// `"haibach"` (slope `2k − 1`).
     #[serde(default)]
     pub miner: MinerRule,
-    /// Bending S–N slope `k`; default 8.738.
+    /// Bending S–N slope `k`, in [1, 50] (ISO 6336 and shaft steels lie between 3 and 20;
+    /// above 50, `(σ/σlim)^k` is a step, not a curve); default 8.738.
     #[serde(default = "default_bending_k")]
     pub bending_k: f64,
-    /// Bending knee, cycles; default 3e6.
+    /// Bending knee, cycles, in [1e3, 1e11]; default 3e6.
     #[serde(default = "default_bending_n_knee")]
     pub bending_n_knee: f64,
-    /// Bending stress at the knee `σFlim·Y_ST`, Pa; default 1.0e9 (500 MPa × 2).
+    /// Bending stress at the knee `σFlim·Y_ST`, Pa, in [1e6, 1e10] (1 MPa to 10 GPa brackets
+    /// every gear steel); default 1.0e9 (500 MPa × 2).
     #[serde(default = "default_bending_sigma_lim")]
     pub bending_sigma_lim: f64,
-    /// Contact S–N slope `k`; default 13.22.
+    /// Contact S–N slope `k`, in [1, 50]; default 13.22.
     #[serde(default = "default_contact_k")]
     pub contact_k: f64,
-    /// Contact knee, cycles; default 5e7.
+    /// Contact knee, cycles, in [1e3, 1e11]; default 5e7.
     #[serde(default = "default_contact_n_knee")]
     pub contact_n_knee: f64,
-    /// Contact stress at the knee `σHlim`, Pa; default 1.5e9.
+    /// Contact stress at the knee `σHlim`, Pa, in [1e6, 1e10]; default 1.5e9.
     #[serde(default = "default_contact_sigma_lim")]
     pub contact_sigma_lim: f64,
 }
@@ -123,68 +149,94 @@ fn default_contact_sigma_lim() -> f64 {
 }
 
 /// `[fatigue.shaft]`: torsional fatigue of the sun and drum shafts from their rainflow cycles,
-/// amplitudes Goodman-corrected for the cycle mean. All values finite and > 0.
+/// amplitudes Goodman-corrected for the cycle mean. All values finite, > 0 and in their
+/// physical ranges.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShaftSection {
-    /// Shear stress per sun-shaft torque, Pa/(N·m) (`16/(π·d³)` for a solid shaft).
+    /// Shear stress per sun-shaft torque, Pa/(N·m) (`16/(π·d³)` for a solid shaft), in
+    /// [1e-2, 1e8]: 2e3 for a 136 mm shaft, the range brackets diameters from 2 m to 4 mm.
     pub sun_shear_per_nm: f64,
-    /// Shear stress per drum-shaft torque, Pa/(N·m).
+    /// Shear stress per drum-shaft torque, Pa/(N·m), in [1e-2, 1e8].
     pub drum_shear_per_nm: f64,
-    /// S–N slope `k` of the shear amplitude.
+    /// S–N slope `k` of the shear amplitude, in [1, 50].
     pub k: f64,
-    /// Knee, cycles.
+    /// Knee, cycles, in [1e3, 1e11] (shaft steels: 1e6 to 1e7).
     pub n_knee: f64,
-    /// Endurance limit: the fully reversed shear amplitude at the knee, Pa.
+    /// Endurance limit: the fully reversed shear amplitude at the knee, Pa, in [1e6, 1e10].
     pub endurance_limit: f64,
-    /// Ultimate shear strength `τu` of the Goodman correction, Pa.
+    /// Ultimate shear strength `τu` of the Goodman correction, Pa, in [1e6, 1e10] and above
+    /// the endurance limit (a steel breaks above the stress it endures; shear strengths of
+    /// shaft steels are 0.2 to 1.2 GPa).
     pub ultimate_strength: f64,
     /// Below the endurance limit: as in `[fatigue.tooth]`; default `"original"`.
     #[serde(default)]
     pub miner: MinerRule,
 }
 
-/// Records `field` unless it is finite and > 0.
-fn positive(issues: &mut Issues, field: &str, v: f64) {
-    issues.positive(format!("fatigue.{field}"), v);
+/// Records `field` unless it is finite, > 0 and within `range`.
+fn positive_in(issues: &mut Issues, field: &str, v: f64, range: Physical) {
+    issues.positive_in(format!("fatigue.{field}"), v, range);
 }
 
-/// Records a range that is not finite with `lo < hi`; whether it is.
+/// Records a range that is not finite with `lo < hi`, or has an end beyond ±[`MAX_RANGE_END`],
+/// or is narrower than [`MIN_RANGE_WIDTH`]; whether it is none of these.
 fn range(issues: &mut Issues, field: &str, [lo, hi]: [f64; 2]) -> bool {
-    let ok = lo.is_finite() && hi.is_finite() && lo < hi;
-    if !ok {
-        issues.push(
-            format!("fatigue.range.{field}"),
-            format!("[{lo}, {hi}]"),
-            "must be [lo, hi], finite, with lo < hi",
-        );
+    let value = format!("[{}, {}]", real(lo), real(hi));
+    let field = format!("fatigue.range.{field}");
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        issues.push(field, value, "must be [lo, hi], finite, with lo < hi");
+        return false;
     }
-    ok
+    if lo.abs().max(hi.abs()) > MAX_RANGE_END || hi - lo < MIN_RANGE_WIDTH {
+        let rule = format!(
+            "must have its ends within ±{MAX_RANGE_END:e} (MAX_RANGE_END) and hi − lo ≥ \
+             {MIN_RANGE_WIDTH:e} (MIN_RANGE_WIDTH), in N or N·m"
+        );
+        issues.push(field, value, rule);
+        return false;
+    }
+    true
 }
+
+/// S–N slopes `k` (bending, contact, shaft): ISO 6336 and shaft steels lie between 3 and 20;
+/// above 50, `(σ/σlim)^k` is a step, not a curve.
+const SLOPE: Physical = physical(1.0, 50.0, "");
+/// S–N knees, cycles: ISO 6336's are 3e6 (bending) and 5e7 (contact), shafts' 1e6 to 1e7.
+const KNEE: Physical = physical(1e3, 1e11, "cycles");
+/// Stresses at the knee, endurance limits and ultimate strengths, Pa: 1 MPa to 10 GPa brackets
+/// every gear and shaft steel (σHlim 1.5 GPa, shear strengths 0.2 to 1.2 GPa).
+const STRENGTH: Physical = physical(1e6, 1e10, "Pa");
+
+/// Bending stress per pair force `cF`, Pa/N: `YF·YS/(b·m)`, 2.6e3 for the baseline's 8 mm
+/// module and 120 mm face; 1 to 1e7 brackets faces and modules from a millimetre to a metre.
+const C_F: Physical = physical(1.0, 1e7, "Pa/N");
+/// Contact stress per √(pair force) `cH`, Pa/√N: 1.9e6 for the baseline.
+const C_H: Physical = physical(1e3, 1e9, "Pa/√N");
 
 impl ToothSection {
     /// The tooth S–N data, or the issues of its fields.
     fn sn(&self) -> Result<ToothSn, Issues> {
         let mut issues = Issues::default();
-        let mut coefficient = |field: &str, v: Option<f64>, what: &str| match v {
-            Some(v) => positive(&mut issues, field, v),
+        let mut coefficient = |field: &str, v: Option<f64>, range: Physical, what: &str| match v {
+            Some(v) => positive_in(&mut issues, field, v, range),
             None => issues.push(
                 format!("fatigue.{field}"),
                 "(missing)",
                 format!("required for tooth damage, no default ({what})"),
             ),
         };
-        coefficient("tooth.c_f", self.c_f, "bending stress per pair force, Pa/N");
-        coefficient("tooth.c_h", self.c_h, "contact stress per √(pair force), Pa/√N");
-        for (field, v) in [
-            ("tooth.bending_k", self.bending_k),
-            ("tooth.bending_n_knee", self.bending_n_knee),
-            ("tooth.bending_sigma_lim", self.bending_sigma_lim),
-            ("tooth.contact_k", self.contact_k),
-            ("tooth.contact_n_knee", self.contact_n_knee),
-            ("tooth.contact_sigma_lim", self.contact_sigma_lim),
+        coefficient("tooth.c_f", self.c_f, C_F, "bending stress per pair force, Pa/N");
+        coefficient("tooth.c_h", self.c_h, C_H, "contact stress per √(pair force), Pa/√N");
+        for (field, v, range) in [
+            ("tooth.bending_k", self.bending_k, SLOPE),
+            ("tooth.bending_n_knee", self.bending_n_knee, KNEE),
+            ("tooth.bending_sigma_lim", self.bending_sigma_lim, STRENGTH),
+            ("tooth.contact_k", self.contact_k, SLOPE),
+            ("tooth.contact_n_knee", self.contact_n_knee, KNEE),
+            ("tooth.contact_sigma_lim", self.contact_sigma_lim, STRENGTH),
         ] {
-            positive(&mut issues, field, v);
+            positive_in(&mut issues, field, v, range);
         }
         match (self.c_f, self.c_h) {
             (Some(c_f), Some(c_h)) if issues.is_empty() => Ok(ToothSn {
@@ -208,19 +260,31 @@ impl ToothSection {
     }
 }
 
+/// Shear stress per shaft torque, Pa/(N·m): `16/(π·d³)` is 2e3 for a 136 mm solid shaft;
+/// 1e-2 to 1e8 brackets diameters from 2 m down to 4 mm.
+const SHEAR_PER_NM: Physical = physical(1e-2, 1e8, "Pa/(N·m)");
+
 impl ShaftSection {
     /// The two shafts' S–N data, or the issues of its fields.
     fn sn(&self) -> Result<ShaftsSn, Issues> {
         let mut issues = Issues::default();
-        for (field, v) in [
-            ("shaft.sun_shear_per_nm", self.sun_shear_per_nm),
-            ("shaft.drum_shear_per_nm", self.drum_shear_per_nm),
-            ("shaft.k", self.k),
-            ("shaft.n_knee", self.n_knee),
-            ("shaft.endurance_limit", self.endurance_limit),
-            ("shaft.ultimate_strength", self.ultimate_strength),
+        for (field, v, range) in [
+            ("shaft.sun_shear_per_nm", self.sun_shear_per_nm, SHEAR_PER_NM),
+            ("shaft.drum_shear_per_nm", self.drum_shear_per_nm, SHEAR_PER_NM),
+            ("shaft.k", self.k, SLOPE),
+            ("shaft.n_knee", self.n_knee, KNEE),
+            ("shaft.endurance_limit", self.endurance_limit, STRENGTH),
+            ("shaft.ultimate_strength", self.ultimate_strength, STRENGTH),
         ] {
-            positive(&mut issues, field, v);
+            positive_in(&mut issues, field, v, range);
+        }
+        if issues.is_empty() && self.ultimate_strength <= self.endurance_limit {
+            let rule = format!(
+                "must be above shaft.endurance_limit = {} Pa: a steel breaks above the stress \
+                 it endures (the Goodman correction divides by 1 − τm/τu)",
+                self.endurance_limit
+            );
+            issues.push("fatigue.shaft.ultimate_strength", self.ultimate_strength, rule);
         }
         if !issues.is_empty() {
             return Err(issues);
@@ -241,6 +305,9 @@ impl ShaftSection {
         })
     }
 }
+
+/// Target lives, h: 1e7 h is 1141 years of cutting.
+const TARGET_LIFE: Physical = physical(0.0, 1e7, "h");
 
 impl FatigueSection {
     /// Whether damage (and so lives) is asked for: a `[fatigue.tooth]` or `[fatigue.shaft]`.
@@ -285,7 +352,7 @@ impl FatigueSection {
         range(&mut issues, "sun_shaft_nm", r.sun_shaft_nm);
         range(&mut issues, "drum_shaft_nm", r.drum_shaft_nm);
         if let Some(t) = self.target_life_h {
-            positive(&mut issues, "target_life_h", t);
+            positive_in(&mut issues, "target_life_h", t, TARGET_LIFE);
             if !self.asks_damage() {
                 issues.push(
                     "fatigue.target_life_h",

@@ -61,6 +61,44 @@ impl Issues {
         }
     }
 
+    /// `v` must be finite and > 0, and within `range`.
+    pub(super) fn positive_in(&mut self, field: impl Into<String>, v: f64, range: Physical) {
+        if v.is_finite() && v > 0.0 {
+            self.within(field, v, range);
+        } else {
+            self.positive(field, v);
+        }
+    }
+
+    /// `v` must be finite and ≥ 0, and within `range`.
+    pub(super) fn non_negative_in(&mut self, field: impl Into<String>, v: f64, range: Physical) {
+        if v.is_finite() && v >= 0.0 {
+            self.within(field, v, range);
+        } else {
+            self.non_negative(field, v);
+        }
+    }
+
+    /// `v` must be finite, and within `range`.
+    pub(super) fn finite_in(&mut self, field: impl Into<String>, v: f64, range: Physical) {
+        if v.is_finite() {
+            self.within(field, v, range);
+        } else {
+            self.finite(field, v);
+        }
+    }
+
+    /// `v` must lie within `range`.
+    pub(super) fn within(&mut self, field: impl Into<String>, v: f64, range: Physical) {
+        if !(range.min..=range.max).contains(&v) {
+            self.push(
+                field,
+                real(v),
+                format!("must be in {range} (the physical range of a shearer drive)"),
+            );
+        }
+    }
+
     /// Integer `v` must be at least `min`.
     pub(super) fn at_least(&mut self, field: impl Into<String>, v: u64, min: u64) {
         if v < min {
@@ -85,10 +123,43 @@ impl fmt::Display for Issues {
 
 impl std::error::Error for Issues {}
 
+/// The physical range `[min, max]` of a value, in `unit`: what a real shearer's drum drive
+/// cannot fall outside of. Each field's doc gives the reasons (`model::design`,
+/// `scenario::fatigue`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Physical {
+    pub min: f64,
+    pub max: f64,
+    /// The SI unit, `""` for a dimensionless value.
+    pub unit: &'static str,
+}
+
+/// `[min, max]` in `unit`.
+pub(super) const fn physical(min: f64, max: f64, unit: &'static str) -> Physical {
+    Physical { min, max, unit }
+}
+
+impl fmt::Display for Physical {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let short = |v: f64| {
+            if v != 0.0 && !(1e-3..1e4).contains(&v.abs()) {
+                format!("{v:e}")
+            } else {
+                v.to_string()
+            }
+        };
+        write!(f, "[{}, {}]", short(self.min), short(self.max))?;
+        if !self.unit.is_empty() {
+            write!(f, " {}", self.unit)?;
+        }
+        Ok(())
+    }
+}
+
 /// A real value as an issue shows it: as Rust writes it (`0.000005`, `-0.0001`, `NaN`), but in
-/// exponent form from 1e16 on (`1e300`, not its 301 digits).
+/// exponent form from 1e16 on and below 1e-15 (`1e300`, `2e-308`, not their 300 digits).
 pub(super) fn real(v: f64) -> String {
-    if v.is_finite() && v.abs() >= 1e16 {
+    if v.is_finite() && v != 0.0 && !(1e-15..1e16).contains(&v.abs()) {
         format!("{v:e}")
     } else {
         v.to_string()

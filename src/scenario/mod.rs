@@ -26,7 +26,7 @@ mod values;
 pub use issues::{Issue, Issues};
 pub use relations::{recorded_rows, GRID_TOLERANCE_STEPS, MAX_RECORDED_ROWS, MAX_STEPS};
 pub use study_rules::{MAX_INCLUSIONS, MAX_INCLUSION_MEAN, MAX_INSTANCES};
-pub use values::MAX_TEETH;
+pub use values::{MAX_PICKS, MAX_POLE_PAIRS, MAX_TEETH};
 
 use crate::model::design::{Design, DrumDesign, ErrorsDesign, LoadDesign, MotorDesign, PlanetaryDesign, ShaftsDesign};
 use crate::model::initial::Start;

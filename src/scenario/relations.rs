@@ -2,7 +2,7 @@
 //! ratios, tooth-override indices, the torque table, pulse shapes, the time grid.
 //! Runs only on values that passed stage 1.
 
-use super::issues::{real, toml_repr, Issues};
+use super::issues::{physical, real, toml_repr, Issues, Physical};
 use super::study::StudySection;
 use super::{study_rules, RunSection};
 use crate::model::design::{Design, Gear, LoadDesign, MotorDesign, MotorModel, PlanetaryDesign, ToothError};
@@ -45,7 +45,7 @@ pub(super) fn check(d: &Design, run: &RunSection, study: Option<&StudySection>) 
 }
 
 /// MODEL.md §1a, §9: `model = "table"` needs a table of ≥ 2 points, one torque per speed,
-/// strictly increasing finite speeds and finite torques.
+/// strictly increasing finite speeds and finite torques, each within its physical range.
 fn motor_table(out: &mut Issues, m: &MotorDesign) {
     if m.model != MotorModel::Table {
         return;
@@ -67,20 +67,25 @@ fn motor_table(out: &mut Issues, m: &MotorDesign) {
     }
     for (i, &v) in t.speed.iter().enumerate() {
         let previous = i.checked_sub(1).map(|k| t.speed[k]);
+        let field = format!("motor.table.speed[{i}]");
         match previous {
-            _ if !v.is_finite() => out.push(format!("motor.table.speed[{i}]"), v, "must be finite"),
-            Some(prev) if v <= prev => out.push(
-                format!("motor.table.speed[{i}]"),
-                v,
+            Some(prev) if v.is_finite() && v <= prev => out.push(
+                field,
+                real(v),
                 format!("must be above speed[{}] = {prev} (strictly increasing)", i - 1),
             ),
-            _ => {}
+            _ => out.finite_in(field, v, TABLE_SPEED),
         }
     }
     for (i, &v) in t.torque.iter().enumerate() {
-        out.finite(format!("motor.table.torque[{i}]"), v);
+        out.finite_in(format!("motor.table.torque[{i}]"), v, TABLE_TORQUE);
     }
 }
+
+/// Speeds of a torque table, rad/s at the motor ([`crate::model::design::TorqueTable`]).
+const TABLE_SPEED: Physical = physical(-1e4, 1e4, "rad/s");
+/// Torques of a torque table, N·m.
+const TABLE_TORQUE: Physical = physical(-1e6, 1e6, "N·m");
 
 /// MODEL.md §3: `zr = zs + 2·zp` (coaxial sun, planets and ring).
 fn gear_teeth(out: &mut Issues, g: &PlanetaryDesign) {
