@@ -71,9 +71,16 @@ fn tiny_table(value: f64) -> Table {
     table
 }
 
-fn temp_of(path: &Path) -> std::path::PathBuf {
+/// Whether `temp` is a temporary file of `path` of this process: `.NAME.<host>.<pid>.<n>.tmp`
+/// in the same directory.
+fn is_temp_of(temp: &Path, path: &Path) -> bool {
     let name = path.file_name().unwrap().to_str().unwrap();
-    path.with_file_name(format!(".{name}.tmp"))
+    let temp_name = temp.file_name().unwrap().to_str().unwrap();
+    let pid = format!(".{}.", std::process::id());
+    temp.parent() == path.parent()
+        && temp_name.starts_with(&format!(".{name}."))
+        && temp_name.ends_with(".tmp")
+        && temp_name.contains(&pid)
 }
 
 /// Every file in `dir`, by name, sorted.
@@ -277,12 +284,14 @@ fn a_writer_dropped_before_finish_leaves_no_file() {
     let path = dir.path().join("part-0-of-1.parquet");
 
     let mut writer = TableWriter::create(&path, &metadata(), false).unwrap();
-    assert!(temp_of(&path).exists(), "writes go to the dot-file temp");
+    let temp = writer.temp_path().to_path_buf();
+    assert!(is_temp_of(&temp, &path), "{}", temp.display());
+    assert!(temp.exists(), "writes go to the dot-file temp");
     writer.write(sample_table()).unwrap();
     assert!(!path.exists(), "nothing under the final name before finish");
     drop(writer);
     assert!(!path.exists());
-    assert!(!temp_of(&path).exists());
+    assert!(!temp.exists());
     assert!(dir_listing(dir.path()).is_empty());
 
     let unwritten = TableWriter::create(&path, &[], false).unwrap();

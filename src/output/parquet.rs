@@ -1,8 +1,10 @@
 //! Parquet files of named, typed columns: written through a temporary file, read back typed.
 //!
-//! A file is written by a [`TableWriter`]: [`TableWriter::create`] opens `DIR/.NAME.tmp` next to
-//! the final path `DIR/NAME`, each [`TableWriter::write`] appends one [`Table`] as one row group,
-//! and [`TableWriter::finish`] closes the file and renames it onto the final path. A writer
+//! A file is written by a [`TableWriter`]: [`TableWriter::create`] opens a temporary dot-file of
+//! this process next to the final path `DIR/NAME` ([`super::files::temp_path_for`]), each
+//! [`TableWriter::write`] appends one [`Table`] as one row group, and [`TableWriter::finish`]
+//! closes the file and renames it onto the final path ([`TableWriter::close`] stops short of the
+//! rename, for a set of files that [`super::files::commit`] moves into place together). A writer
 //! dropped before `finish` (an error mid-run) removes its temporary file, so nothing half-written
 //! ever carries the final name, and a file replaced with `force` stays intact until its
 //! replacement is complete. Columns are snappy-compressed; the key-value metadata goes into the
@@ -12,7 +14,7 @@
 //! single column, so summaries of big files need not load every column.
 
 use std::collections::{BTreeMap, HashSet};
-use std::fs::{self, File};
+use std::fs::File;
 use std::io;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -29,6 +31,8 @@ use arrow::datatypes::{DataType, Field, Float64Type, Int64Type, Schema, SchemaRe
 use arrow::error::ArrowError;
 use arrow::record_batch::RecordBatch;
 
+use super::files::{commit, refuse_existing, Staged, TempFile};
+
 /// Everything that can go wrong writing or reading a Parquet file; each message names the file
 /// and, where one is at fault, the column.
 #[derive(Debug, thiserror::Error)]
@@ -43,13 +47,23 @@ pub enum OutputError {
         /// The operating system's error.
         source: io::Error,
     },
+    /// The temporary file of `path` cannot be created (an unwritable or missing directory).
+    #[error("cannot create `{}` (the temporary file of `{}`): {source}", .temp.display(), .path.display())]
+    CreateTemp {
+        /// The temporary file.
+        temp: PathBuf,
+        /// The file it was to become.
+        path: PathBuf,
+        /// The operating system's error.
+        source: io::Error,
+    },
     /// The final path exists and the writer was not asked to replace it.
     #[error("`{}` already exists; --force replaces it", .path.display())]
     AlreadyExists {
         /// The existing file.
         path: PathBuf,
     },
-    /// The final path ends in `..` or a root, so it names no file.
+    /// The final path names no file: it ends in `..` or a root, or it is a directory.
     #[error("`{}` does not name a file", .path.display())]
     NotAFilePath {
         /// The path given.
@@ -376,16 +390,17 @@ impl Table {
 pub struct TableWriter {
     /// Where the file ends up.
     final_path: PathBuf,
-    /// `DIR/.NAME.tmp`, where it is written.
-    temp_path: PathBuf,
     /// Whether an existing file at `final_path` may be replaced.
     force: bool,
     /// Snappy, the caller's key-value metadata, one row group per write.
     properties: WriterProperties,
+    /// The temporary file, until the first write hands it to the Arrow writer.
+    file: Option<File>,
     /// Opened by the first write, with the schema that write fixed.
     writer: Option<(ArrowWriter<File>, SchemaRef)>,
-    /// Set once the file carries its final name, so that dropping leaves it alone.
-    finished: bool,
+    /// The temporary file's name; dropped after `writer`, it removes the file unless it was
+    /// moved into place.
+    temp: TempFile,
 }
 
 impl TableWriter {
@@ -393,25 +408,25 @@ impl TableWriter {
     /// footer.
     ///
     /// Fails if `final_path` exists and `force` is false. With `force`, an existing file is only
-    /// replaced by [`finish`](TableWriter::finish). Creates (or truncates) the temporary file
-    /// `DIR/.NAME.tmp` now, so that an unwritable directory fails before any work is done.
+    /// replaced by [`finish`](TableWriter::finish). Creates the temporary file now, so that an
+    /// unwritable directory fails before any work is done.
     pub fn create(final_path: &Path, metadata: &[(String, String)], force: bool) -> Result<Self, OutputError> {
         refuse_existing(final_path, force)?;
-        let temp_path = temp_path_for(final_path)?;
         let properties = writer_properties(final_path, metadata)?;
-        File::create(&temp_path).map_err(|source| OutputError::Io {
-            action: "create",
-            path: temp_path.clone(),
-            source,
-        })?;
+        let (temp, file) = TempFile::create(final_path)?;
         Ok(Self {
             final_path: final_path.to_owned(),
-            temp_path,
             force,
             properties,
+            file: Some(file),
             writer: None,
-            finished: false,
+            temp,
         })
+    }
+
+    /// The temporary file being written.
+    pub fn temp_path(&self) -> &Path {
+        self.temp.path()
     }
 
     /// Writes `table` as one row group. The first table fixes the file's schema (names, order,
@@ -420,13 +435,15 @@ impl TableWriter {
     pub fn write(&mut self, table: Table) -> Result<(), OutputError> {
         let path = &self.final_path;
         let batch = table.into_record_batch(path)?;
-        let writer = match &mut self.writer {
-            Some((writer, schema)) => {
+        let writer = match (&mut self.writer, self.file.take()) {
+            (Some((writer, schema)), _) => {
                 check_same_schema(schema, &batch.schema(), path)?;
                 writer
             }
-            None => {
-                let writer = open_writer(&self.temp_path, path, batch.schema(), &self.properties)?;
+            (None, file) => {
+                let file = file.expect("the file until the first write");
+                let writer = ArrowWriter::try_new(file, batch.schema(), Some(self.properties.clone()))
+                    .map_err(|e| parquet_error(path, e))?;
                 &mut self.writer.insert((writer, batch.schema())).0
             }
         };
@@ -434,10 +451,10 @@ impl TableWriter {
         writer.flush().map_err(|e| parquet_error(path, e))
     }
 
-    /// Closes the file, syncs it to disk and renames it onto the final path. Fails, removing the
-    /// temporary file, if nothing was written or if the final path appeared meanwhile without
-    /// `force`.
-    pub fn finish(mut self) -> Result<(), OutputError> {
+    /// Closes the file and syncs it to disk: complete under its temporary name, for
+    /// [`commit`] to move into place (with the other files of its set). Fails, removing the
+    /// temporary file, if nothing was written.
+    pub fn close(mut self) -> Result<Staged, OutputError> {
         let (writer, _) = self.writer.take().ok_or_else(|| OutputError::NothingWritten {
             path: self.final_path.clone(),
         })?;
@@ -446,34 +463,19 @@ impl TableWriter {
             .map_err(|source| parquet_error(&self.final_path, source))?;
         file.sync_all().map_err(|source| OutputError::Io {
             action: "sync",
-            path: self.temp_path.clone(),
+            path: self.temp.path().to_owned(),
             source,
         })?;
         drop(file);
-        refuse_existing(&self.final_path, self.force)?;
-        fs::rename(&self.temp_path, &self.final_path).map_err(|source| OutputError::Io {
-            action: "rename the temporary file onto",
-            path: self.final_path.clone(),
-            source,
-        })?;
-        self.finished = true;
-        Ok(())
+        Ok(Staged::new(self.temp, self.final_path, self.force))
     }
-}
 
-/// The Arrow writer, with `properties`, on a fresh `temp_path` for the file `final_path`.
-fn open_writer(
-    temp_path: &Path,
-    final_path: &Path,
-    schema: SchemaRef,
-    properties: &WriterProperties,
-) -> Result<ArrowWriter<File>, OutputError> {
-    let file = File::create(temp_path).map_err(|source| OutputError::Io {
-        action: "create",
-        path: temp_path.to_owned(),
-        source,
-    })?;
-    ArrowWriter::try_new(file, schema, Some(properties.clone())).map_err(|source| parquet_error(final_path, source))
+    /// Closes the file, syncs it to disk and renames it onto the final path. Fails, removing the
+    /// temporary file, if nothing was written or if the final path appeared meanwhile without
+    /// `force`.
+    pub fn finish(self) -> Result<(), OutputError> {
+        commit(vec![self.close()?], &[]).map(|_| ())
+    }
 }
 
 /// `source`, attributed to the file `path`.
@@ -484,54 +486,33 @@ fn parquet_error(path: &Path, source: ParquetError) -> OutputError {
     }
 }
 
-impl Drop for TableWriter {
-    /// Removes the temporary file unless [`finish`](TableWriter::finish) renamed it into place.
-    fn drop(&mut self) {
-        if !self.finished {
-            drop(self.writer.take());
-            // Nothing to report to in a drop; a failure leaves only a dot-file behind.
-            let _ = fs::remove_file(&self.temp_path);
-        }
-    }
-}
-
-/// Writes `table` as the whole file `final_path`: [`TableWriter::create`], one
-/// [`TableWriter::write`], [`TableWriter::finish`].
+/// Writes `table` as the whole file `final_path`: [`stage_table`], then [`commit`].
 pub fn write_table(
     final_path: &Path,
     table: Table,
     metadata: &[(String, String)],
     force: bool,
 ) -> Result<(), OutputError> {
-    let mut writer = TableWriter::create(final_path, metadata, force)?;
-    writer.write(table)?;
-    writer.finish()
+    commit(vec![stage_table(final_path, table, metadata, force)?], &[]).map(|_| ())
 }
 
-/// Fails with [`OutputError::AlreadyExists`] if `path` exists and `force` is false.
-fn refuse_existing(path: &Path, force: bool) -> Result<(), OutputError> {
-    if !force && path.exists() {
-        return Err(OutputError::AlreadyExists { path: path.to_owned() });
-    }
-    Ok(())
+/// Writes `table` as the whole file `final_path`, complete under its temporary name, for
+/// [`commit`]: [`TableWriter::create`], one [`TableWriter::write`], [`TableWriter::close`].
+pub fn stage_table(
+    final_path: &Path,
+    table: Table,
+    metadata: &[(String, String)],
+    force: bool,
+) -> Result<Staged, OutputError> {
+    let mut writer = TableWriter::create(final_path, metadata, force)?;
+    writer.write(table)?;
+    writer.close()
 }
 
 /// [`OutputError::AlreadyExists`] for the first of `paths` that exists, unless `force`:
 /// checked before any work whose output could then not be written.
 pub fn refuse_any_existing(paths: &[&Path], force: bool) -> Result<(), OutputError> {
     paths.iter().try_for_each(|p| refuse_existing(p, force))
-}
-
-/// `DIR/.NAME.tmp` for `DIR/NAME`: a dot-file in the same directory, so the final rename stays on
-/// one file system and is atomic.
-fn temp_path_for(final_path: &Path) -> Result<PathBuf, OutputError> {
-    let name = final_path.file_name().ok_or_else(|| OutputError::NotAFilePath {
-        path: final_path.to_owned(),
-    })?;
-    let mut temp_name = std::ffi::OsString::from(".");
-    temp_name.push(name);
-    temp_name.push(".tmp");
-    Ok(final_path.with_file_name(temp_name))
 }
 
 /// The key every file written carries: the version of drumdrive's file schemas (columns,
@@ -794,6 +775,43 @@ pub fn column_names(path: &Path) -> Result<Vec<String>, OutputError> {
 /// metadata: summaries of large studies read their columns one at a time.
 pub fn read_column(path: &Path, name: &str) -> Result<ReadTable, OutputError> {
     read(path, Some(name))
+}
+
+/// Reads only column `name` of the Parquet file at `path`, with the file's metadata, after
+/// decoding every column of every row group, one batch at a time (so memory stays that of a
+/// batch): proof that the whole file reads back, not only the columns a summary needs.
+pub fn read_column_decoding_all(path: &Path, name: &str) -> Result<ReadTable, OutputError> {
+    let file = File::open(path).map_err(|source| OutputError::Io {
+        action: "open",
+        path: path.to_owned(),
+        source,
+    })?;
+    let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| parquet_error(path, e))?;
+    let metadata = key_value_metadata(builder.metadata().file_metadata().key_value_metadata());
+    let num_row_groups = builder.metadata().num_row_groups();
+    let index = builder
+        .schema()
+        .index_of(name)
+        .map_err(|_| OutputError::MissingColumn {
+            column: name.to_owned(),
+            path: path.to_owned(),
+        })?;
+    let arrow_error = |source| OutputError::Arrow {
+        path: path.to_owned(),
+        source,
+    };
+    let schema = Arc::new(builder.schema().project(&[index]).map_err(arrow_error)?);
+    let mut batches = Vec::new();
+    for batch in builder.build().map_err(|e| parquet_error(path, e))? {
+        batches.push(batch.map_err(arrow_error)?.project(&[index]).map_err(arrow_error)?);
+    }
+    Ok(ReadTable {
+        path: path.to_owned(),
+        schema,
+        metadata,
+        num_row_groups,
+        batches,
+    })
 }
 
 /// Reads the file at `path`: all columns, or only column `only` when given.
