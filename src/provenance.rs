@@ -2,9 +2,12 @@
 //! provenance for runs and studies.
 //!
 //! A run's files carry the scenario text, the version and commit, the backend and its
-//! precision, the step and the backend's own keys (adapter, driver, shader hash on the GPU).
-//! A study's files add the seed, design, instance count, random-number generator, the shard
-//! and the `study_id` that `summarize` uses to refuse parts of different studies.
+//! precision, the step, the backend's own keys (adapter, driver, shader hash on the GPU) and
+//! the `compute_id` that hashes how the rows were integrated (backend, precision and those
+//! keys). A study's files add the seed, design, instance count, random-number generator, the
+//! shard and the `study_id` that hashes what the inputs are (resolved scenario, seed, design,
+//! count). `summarize` refuses parts that differ in `study_id`, and in `compute_id` unless it
+//! is allowed to mix.
 
 use crate::backends::Backend;
 use crate::sampling::philox::fnv1a64;
@@ -51,6 +54,19 @@ impl ComputedBy {
                 .collect(),
         }
     }
+
+    /// `drumdrive.compute_id`: FNV-1a 64 (hex) of the backend, the precision and the backend's
+    /// own keys sorted by key (adapter, driver, shader hash, wgpu version, a lane width where
+    /// a backend writes one): how the rows were integrated. Equal ids, equal arithmetic.
+    pub fn compute_id(&self) -> String {
+        let mut device: Vec<&(String, String)> = self.device.iter().collect();
+        device.sort();
+        let mut key = format!("{}\u{0}{}", self.backend, self.precision);
+        for (k, v) in device {
+            key.push_str(&format!("\u{0}{k}={v}"));
+        }
+        format!("{:016x}", fnv1a64(key.as_bytes()))
+    }
 }
 
 /// What identifies a study's inputs.
@@ -75,12 +91,13 @@ pub struct Provenance {
 
 /// The keys (after `drumdrive.`) that [`Provenance::metadata`] and the Parquet writer
 /// write themselves; every other key of a file comes from its backend.
-const OWN_KEYS: [&str; 13] = [
+const OWN_KEYS: [&str; 14] = [
     "scenario",
     "version",
     "git_commit",
     "backend",
     "precision",
+    "compute_id",
     "dt_s",
     "seed",
     "design",
@@ -120,8 +137,9 @@ impl Provenance {
         }
     }
 
-    /// `drumdrive.study_id`: FNV-1a 64 of the resolved scenario, seed, design and count, hex.
-    /// Parts of one study share it; `summarize` refuses parts that do not. `None` for a run.
+    /// `drumdrive.study_id`: FNV-1a 64 of the resolved scenario, seed, design and count, hex:
+    /// what the inputs are, whatever computed them. Parts of one study share it; `summarize`
+    /// refuses parts that do not. `None` for a run.
     pub fn study_id(&self) -> Option<String> {
         let s = self.study?;
         let key = format!(
@@ -145,6 +163,7 @@ impl Provenance {
             kv("git_commit", env!("DRUMDRIVE_GIT_COMMIT").to_string()),
             kv("backend", c.backend.clone()),
             kv("precision", c.precision.clone()),
+            kv("compute_id", c.compute_id()),
             kv("dt_s", format!("{:e}", self.dt)),
         ];
         if let (Some(s), Some(id)) = (self.study, self.study_id()) {
