@@ -2,13 +2,16 @@
 //! `drumdrive run SCENARIO --study-instance K` (instance K of its study, exactly as the study
 //! integrates it), on any [`Backend`]. Writes `DIR/timeseries.parquet`, with `[fatigue]`
 //! `DIR/spectra.parquet` (per-tooth rows), and for a study instance `DIR/run_stats.parquet`
-//! (its study row). Nothing is written when the integration diverges or fails.
+//! (its study row). Before integrating, it creates the directory and a temporary file there,
+//! so an output that cannot be written fails at once; the files are committed together, and
+//! nothing is written when the integration diverges or fails.
 
 use crate::backends::{Backend, BackendError};
 use crate::fatigue::record::{FatigueConfig, FatigueRecord};
 use crate::integration::{Fate, InstanceResult, SeriesCase, SeriesOutput};
 use crate::model::initial::{initial_state, NoSteadyState};
-use crate::output::parquet::{refuse_any_existing, write_table, Column, OutputError, Table};
+use crate::output::files::{commit, unstaged, OutputDir, Staged};
+use crate::output::parquet::{refuse_any_existing, stage_table, Column, OutputError, Table, TableWriter};
 use crate::output::spectra_table::SpectraTotals;
 use crate::output::timeseries::TimeSeries;
 use crate::provenance::{ComputedBy, Provenance};
@@ -33,8 +36,6 @@ pub enum RunError {
     Diverged { t: f64, step: i64 },
     #[error("--study-instance {k}: the study has instances 0…{last}")]
     NoSuchInstance { k: u64, last: u64 },
-    #[error("cannot create {}: {source}", .path.display())]
-    CreateDir { path: PathBuf, source: std::io::Error },
 }
 
 /// What a run wrote and found.
@@ -69,6 +70,9 @@ pub fn run_scenario(
         .map(|f| f.config().expect("validated with the scenario"));
     let target = out.join("timeseries.parquet");
     refuse_any_existing(&[&target, &out.join("spectra.parquet")], force)?;
+    let meta = Provenance::of_run(scenario, ComputedBy::of(backend)).metadata("");
+    let created = OutputDir::create(out)?;
+    let series = TableWriter::create(&target, &meta, force)?;
     let case = SeriesCase {
         initial: initial_state(&params, scenario.run().start)?,
         window: SeriesCase::default_window(&params, steps),
@@ -85,9 +89,10 @@ pub fn run_scenario(
             step,
         });
     }
-    let prov = Provenance::of_run(scenario, ComputedBy::of(backend));
-    create_dir(out)?;
-    write_series(out, &case, output, &prov.metadata(""), force)
+    let (report, staged) = stage_series(out, &case, output, series, &meta, force)?;
+    commit_run(out, &["timeseries.parquet", "spectra.parquet"], staged)?;
+    created.keep();
+    Ok(report)
 }
 
 /// Divergence bound of a plain run, m: 1 mm of compression (the study's default).
@@ -122,6 +127,9 @@ pub fn replay_instance(
         ],
         force,
     )?;
+    let meta = Provenance::of_study(scenario, ComputedBy::of(backend)).metadata(&format!("instance {k}"));
+    let created = OutputDir::create(out)?;
+    let mut stats = TableWriter::create(&stats_path, &meta, force)?;
     let params = how.params(&inputs);
     let (result, case, output) = if how.lacks_steady_state(&params) {
         (InstanceResult::no_steady_state(&params, &how), None, None)
@@ -134,71 +142,88 @@ pub fn replay_instance(
             Some(output),
         )
     };
-    let prov = Provenance::of_study(scenario, ComputedBy::of(backend));
-    let meta = prov.metadata(&format!("instance {k}"));
-    create_dir(out)?;
-    let mut report = RunReport {
-        timeseries: None,
-        window: how.window,
-        spectra: None,
-        study_row: None,
-        output: None,
+    let (mut report, mut staged) = match (case, output) {
+        (Some(case), Some(output)) => {
+            let series = TableWriter::create(&out.join("timeseries.parquet"), &meta, force)?;
+            stage_series(out, &case, output, series, &meta, force)?
+        }
+        _ => (
+            RunReport {
+                timeseries: None,
+                window: how.window,
+                spectra: None,
+                study_row: None,
+                output: None,
+            },
+            Vec::new(),
+        ),
     };
-    if let (Some(case), Some(output)) = (case, output) {
-        report = write_series(out, &case, output, &meta, force)?;
-    }
     let row = Row { inputs, result };
-    let table = rows::table(std::slice::from_ref(&row), plan.scalar_columns(), how.fatigue.as_ref());
-    write_table(&stats_path, table, &meta, force)?;
+    stats.write(rows::table(
+        std::slice::from_ref(&row),
+        plan.scalar_columns(),
+        how.fatigue.as_ref(),
+    ))?;
+    staged.push(stats.close()?);
+    commit_run(
+        out,
+        &["timeseries.parquet", "spectra.parquet", "run_stats.parquet"],
+        staged,
+    )?;
+    created.keep();
     report.study_row = Some((stats_path, row));
     Ok(report)
 }
 
-fn create_dir(out: &Path) -> Result<(), RunError> {
-    std::fs::create_dir_all(out).map_err(|source| RunError::CreateDir {
-        path: out.to_path_buf(),
-        source,
-    })
+/// Commits `staged` into `out`, removing the files of `names` it does not write (with
+/// `--force`, the spectra of a replaced run that had fatigue, say).
+fn commit_run(out: &Path, names: &[&str], staged: Vec<Staged>) -> Result<(), OutputError> {
+    let stale = unstaged(names.iter().map(|f| out.join(f)), &staged);
+    commit(staged, &stale).map(|_| ())
 }
 
-/// Writes the time series of `case` and, when it has fatigue results, its spectra.
-fn write_series(
+/// Stages the time series of `case` through `series` and, when it has fatigue results, its
+/// spectra.
+fn stage_series(
     out: &Path,
     case: &SeriesCase,
     output: SeriesOutput,
+    mut series: TableWriter,
     meta: &[(String, String)],
     force: bool,
-) -> Result<RunReport, RunError> {
-    let timeseries = out.join("timeseries.parquet");
-    write_table(&timeseries, series_table(&output.series), meta, force)?;
+) -> Result<(RunReport, Vec<Staged>), RunError> {
+    series.write(series_table(&output.series))?;
+    let mut staged = vec![series.close()?];
     let spectra = match (case.fatigue, &output.fatigue) {
-        (Some((config, _)), Some(record)) => Some(write_spectra(out, config, record, meta, force)?),
+        (Some((config, _)), Some(record)) => {
+            staged.push(stage_spectra(out, config, record, meta, force)?);
+            Some(out.join("spectra.parquet"))
+        }
         _ => None,
     };
-    Ok(RunReport {
-        timeseries: Some(timeseries),
+    let report = RunReport {
+        timeseries: Some(out.join("timeseries.parquet")),
         window: case.window,
         output: Some(output),
         spectra,
         study_row: None,
-    })
+    };
+    Ok((report, staged))
 }
 
-/// `DIR/spectra.parquet` of one instance, with per-tooth rows.
-fn write_spectra(
+/// `DIR/spectra.parquet` of one instance, with per-tooth rows, staged.
+fn stage_spectra(
     out: &Path,
     config: FatigueConfig,
     record: &FatigueRecord,
     meta: &[(String, String)],
     force: bool,
-) -> Result<PathBuf, RunError> {
+) -> Result<Staged, RunError> {
     let mut totals = SpectraTotals::new(config, record.window_s, true);
     totals.add(record);
     let mut meta = meta.to_vec();
     meta.extend(totals.metadata());
-    let path = out.join("spectra.parquet");
-    write_table(&path, totals.table(), &meta, force)?;
-    Ok(path)
+    Ok(stage_table(&out.join("spectra.parquet"), totals.table(), &meta, force)?)
 }
 
 /// The columns of `timeseries.parquet`.

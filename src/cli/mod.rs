@@ -81,10 +81,14 @@ enum Command {
         #[command(flatten)]
         backend: BackendOptions,
     },
-    /// Check that all parts of a sharded study are present and write its summaries.
+    /// Check that the parts of a sharded study form one complete study and write its summaries.
     Summarize {
         /// The study's output directory.
         dir: PathBuf,
+        /// Accept parts computed differently (backend, precision, adapter, driver, shaders:
+        /// drumdrive.compute_id); the summaries then say drumdrive.mixed = true.
+        #[arg(long)]
+        allow_mixed: bool,
     },
     /// Run study instances 0…N−1 on the CPU reference and on the GPU and compare them
     /// statistic by statistic. Exit 0 pass, 1 tolerance failure, 2 adapter or device error.
@@ -145,7 +149,7 @@ pub fn main() -> ExitCode {
             };
             study::study(&scenario, &out, instances, &opts, b.as_ref())
         }),
-        Command::Summarize { dir } => study::summarize(&dir),
+        Command::Summarize { dir, allow_mixed } => study::summarize(&dir, allow_mixed),
         Command::Validate {
             scenario,
             instances,

@@ -1,6 +1,6 @@
 //! `drumdrive study SCENARIO --out DIR [--instances N] [--threads N] [--shard K/N] [--force]`
-//! and `drumdrive summarize DIR`: the library's [`crate::study::execute`] and
-//! [`StudyDir::summarize`], with a progress bar and what they wrote.
+//! and `drumdrive summarize DIR [--allow-mixed]`: the library's [`crate::study::execute`] and
+//! [`StudyDir::summarize_with`], with a progress bar and what they wrote.
 
 use super::progress::instances_bar;
 use crate::backends::Backend;
@@ -32,9 +32,9 @@ pub fn study(
     Ok(())
 }
 
-/// `drumdrive summarize DIR`.
-pub fn summarize(out: &Path) -> anyhow::Result<()> {
-    print_summaries(&StudyDir::new(out).summarize()?);
+/// `drumdrive summarize DIR [--allow-mixed]`.
+pub fn summarize(out: &Path, allow_mixed: bool) -> anyhow::Result<()> {
+    print_summaries(&StudyDir::new(out).summarize_with(allow_mixed)?);
     Ok(())
 }
 

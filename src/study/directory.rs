@@ -8,12 +8,18 @@
 //! DIR/spectra.parquet                 the spectra summed over every shard (with [fatigue])
 //! ```
 //!
-//! [`StudyDir`] names these files, discovers and checks the parts of a sharded study, and
-//! writes the summaries and the merged spectra (`summarize`), bit-equal to an unsharded run.
+//! [`StudyDir`] names these files, stages the summaries and spectra for a commit
+//! ([`crate::output::files::commit`]: a set of files appears whole or not at all), and
+//! `summarize`s a sharded study after [`Parts::check`] has proved that its parts form one
+//! complete study; the summaries are bit-equal to an unsharded run's. The last three files
+//! are the summary set: written together, and removed together when a shard is written
+//! (they no longer describe the parts).
 
+use super::parts::{describe, Part, Parts};
 use super::shard::Shard;
 use super::summary::{exceedance_table, fatigue_statistics, summary_table, Rows};
-use crate::output::parquet::{column_names, read_column, read_table, write_table, OutputError};
+use crate::output::files::{commit, unstaged, OutputDir, Staged};
+use crate::output::parquet::{column_names, read_table, stage_table, OutputError};
 use crate::output::spectra_table::SpectraTotals;
 use crate::provenance::{ComputedBy, Provenance};
 use crate::scenario::study::{Threshold, ThresholdOp};
@@ -27,24 +33,76 @@ pub enum DirError {
     Read { path: PathBuf, source: std::io::Error },
     #[error("no part-K-of-N.parquet files in {}", .0.display())]
     NoParts(PathBuf),
+    #[error("{}: {why}", .path.display())]
+    BadPartName { path: PathBuf, why: String },
     #[error("{} belongs to a split into {found} shards, the others to {expected}", .path.display())]
     MixedSplit { path: PathBuf, found: u64, expected: u64 },
-    #[error("parts {missing:?} of {n} are missing in {}", .dir.display())]
-    Missing { missing: Vec<u64>, n: u64, dir: PathBuf },
+    #[error(
+        "{count} of the {n} parts are missing in {}: part {}{}",
+        .dir.display(),
+        list(.first),
+        if *.count > .first.len() as u64 { ", …" } else { "" }
+    )]
+    Missing {
+        /// The first missing K (at most a few).
+        first: Vec<u64>,
+        count: u64,
+        n: u64,
+        dir: PathBuf,
+    },
     #[error("{} has study id {found} but part 0 has {expected}: the parts are not one study", .path.display())]
     OtherStudy {
         path: PathBuf,
         found: String,
         expected: String,
     },
-    #[error("part 0 has no drumdrive.scenario metadata")]
-    NoScenario,
+    #[error("{} has no drumdrive.study_id: it is not a part of a study", .path.display())]
+    NoStudyId { path: PathBuf },
+    #[error("{} has no drumdrive.scenario with a [study] section", .path.display())]
+    NoScenario { path: PathBuf },
+    #[error("{}: {key} is {stored}, but its own metadata gives {computed}; the file was altered", .path.display())]
+    IdMismatch {
+        path: PathBuf,
+        key: &'static str,
+        stored: String,
+        computed: String,
+    },
+    #[error("{} says it holds shard {found} (drumdrive.shard) but is named for shard {expected}", .path.display())]
+    WrongShard {
+        path: PathBuf,
+        found: String,
+        expected: String,
+    },
+    #[error("{} does not hold the instances of its shard: {detail}", .path.display())]
+    WrongInstances { path: PathBuf, detail: String },
+    #[error(
+        "{} was computed by {found}, part 0 by {expected}: summarize refuses parts that differ in \
+         backend, precision or device (drumdrive.compute_id) unless --allow-mixed",
+        .path.display()
+    )]
+    MixedCompute {
+        path: PathBuf,
+        found: String,
+        expected: String,
+    },
+    #[error("{}: {key} is {found}, but its instances part has {expected}", .path.display())]
+    SpectraMismatch {
+        path: PathBuf,
+        key: &'static str,
+        found: String,
+        expected: String,
+    },
     #[error("spectra part {k} of {n}: {source}")]
     SpectraPart { k: u64, n: u64, source: OutputError },
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
     #[error(transparent)]
     Output(#[from] OutputError),
+}
+
+/// `0, 1, 5`.
+fn list(ks: &[u64]) -> String {
+    ks.iter().map(u64::to_string).collect::<Vec<_>>().join(", ")
 }
 
 /// The summary files written, for the caller to report.
@@ -83,9 +141,14 @@ impl StudyDir {
         self.instances_dir().join(shard.file_name())
     }
 
+    /// `DIR/spectra/`.
+    pub fn spectra_dir(&self) -> PathBuf {
+        self.root.join("spectra")
+    }
+
     /// `DIR/spectra/part-K-of-N.parquet`: the spectra of `shard`.
     pub fn spectra_part(&self, shard: Shard) -> PathBuf {
-        self.root.join("spectra").join(shard.file_name())
+        self.spectra_dir().join(shard.file_name())
     }
 
     pub fn summary(&self) -> PathBuf {
@@ -101,135 +164,112 @@ impl StudyDir {
         self.root.join("spectra.parquet")
     }
 
-    /// The parts of a sharded study, in shard order, after checking that parts 0…N−1 of one
-    /// split into N are all there and carry one study id.
-    pub fn complete_parts(&self) -> Result<(u64, Vec<PathBuf>), DirError> {
-        let dir = self.instances_dir();
-        let read = |source| DirError::Read {
-            path: dir.clone(),
-            source,
-        };
-        let mut found: Vec<(Shard, PathBuf)> = Vec::new();
-        for entry in std::fs::read_dir(&dir).map_err(read)? {
-            let path = entry.map_err(read)?.path();
-            let name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default();
-            if let Some(shard) = Shard::from_file_name(name) {
-                found.push((shard, path));
-            }
-        }
-        found.sort_by_key(|(s, _)| (s.k, s.n));
-        let Some(&(Shard { n, .. }, _)) = found.first() else {
-            return Err(DirError::NoParts(dir));
-        };
-        if let Some((s, p)) = found.iter().find(|(s, _)| s.n != n) {
-            return Err(DirError::MixedSplit {
-                path: p.clone(),
-                found: s.n,
-                expected: n,
-            });
-        }
-        let present: Vec<u64> = found.iter().map(|(s, _)| s.k).collect();
-        let missing: Vec<u64> = (0..n).filter(|k| !present.contains(k)).collect();
-        if !missing.is_empty() {
-            return Err(DirError::Missing { missing, n, dir });
-        }
-        Ok((n, found.into_iter().map(|(_, p)| p).collect()))
+    /// The summary set: `summary`, `exceedance` and the whole study's `spectra`.
+    pub fn summary_set(&self) -> [PathBuf; 3] {
+        [self.summary(), self.exceedance(), self.spectra()]
     }
 
-    /// `drumdrive summarize DIR`: checks that the parts form one study and writes its
-    /// summaries and merged spectra, with the provenance of part 0.
+    /// `drumdrive summarize DIR`: [`StudyDir::summarize_with`] refusing a mix of computations.
     pub fn summarize(&self) -> Result<Summaries, DirError> {
-        let (n, parts) = self.complete_parts()?;
-        let metas: Vec<_> = parts
-            .iter()
-            .map(|p| read_column(p, "instance").map(|t| t.metadata().clone()))
-            .collect::<Result<_, _>>()?;
-        let id =
-            |m: &std::collections::BTreeMap<String, String>| m.get("drumdrive.study_id").cloned().unwrap_or_default();
-        if let Some((p, m)) = parts.iter().zip(&metas).find(|(_, m)| id(m) != id(&metas[0])) {
-            return Err(DirError::OtherStudy {
-                path: p.clone(),
-                found: id(m),
-                expected: id(&metas[0]),
-            });
-        }
-        let text = metas[0].get("drumdrive.scenario").ok_or(DirError::NoScenario)?;
-        let scenario = Scenario::from_toml_str(text, "drumdrive.scenario of part 0")?;
-        let prov = Provenance::of_study(&scenario, ComputedBy::from_metadata(&metas[0]));
-        let mut written = self.write_summaries(&parts, &scenario, &prov)?;
-        written.spectra = self.merge_spectra(n, &scenario, &prov)?;
-        Ok(written)
+        self.summarize_with(false)
     }
 
-    /// Writes `DIR/summary.parquet` and `DIR/exceedance.parquet` from `parts`. With fatigue,
-    /// the damages and lives join the summary, and `target_life_h` adds `life < target`
-    /// thresholds ([`thresholds`]).
-    pub fn write_summaries(
-        &self,
-        parts: &[PathBuf],
-        scenario: &Scenario,
-        prov: &Provenance,
-    ) -> Result<Summaries, DirError> {
-        let rows = Rows::open(parts)?;
-        let meta = prov.metadata("all");
-        let columns = column_names(&parts[0])?;
-        let extra = fatigue_statistics(&columns.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    /// `drumdrive summarize DIR [--allow-mixed]`: proves that the parts form one complete
+    /// study ([`Parts::check`]; with `allow_mixed` they may differ in `compute_id`), then
+    /// writes its summary set at once, with the provenance of part 0 (or, for a mix, of every
+    /// part: `drumdrive.mixed = true`, see [`summary_metadata`]). A summary-set file the
+    /// study does not have (spectra without fatigue) is removed.
+    pub fn summarize_with(&self, allow_mixed: bool) -> Result<Summaries, DirError> {
+        let parts = Parts::check(&self.instances_dir(), allow_mixed)?;
+        let scenario = &parts.scenario;
+        let prov = Provenance::of_study(scenario, summary_computed_by(&parts));
+        let meta = summary_metadata(&prov, &parts);
+        let mut staged = self.stage_summaries(&parts.paths(), scenario, &meta)?;
+        let spectra = self.merge_spectra(&parts, &meta)?;
         let summaries = Summaries {
             summary: self.summary(),
             exceedance: self.exceedance(),
-            spectra: None,
+            spectra: spectra.as_ref().map(|_| self.spectra()),
         };
-        write_table(&summaries.summary, summary_table(&rows, &extra)?, &meta, true)?;
-        write_table(
-            &summaries.exceedance,
-            exceedance_table(&rows, &thresholds(scenario, &extra))?,
-            &meta,
-            true,
-        )?;
+        staged.extend(spectra);
+        let stale = self.stale(&[], &staged);
+        commit(staged, &stale)?;
         Ok(summaries)
     }
 
-    /// Writes `totals` as shard `shard`'s spectra part (and, for the whole study, as
-    /// `DIR/spectra.parquet` too).
-    pub fn write_spectra(&self, shard: Shard, totals: &SpectraTotals, prov: &Provenance) -> Result<(), DirError> {
-        let path = self.spectra_part(shard);
-        let parent = path.parent().expect("spectra/ has a parent");
-        std::fs::create_dir_all(parent).map_err(|source| DirError::Read {
-            path: parent.to_path_buf(),
-            source,
-        })?;
-        write_table(
-            &path,
-            totals.table(),
-            &spectra_metadata(prov, &shard.text(), totals),
-            true,
-        )?;
-        if shard == Shard::ALL {
-            write_table(
-                &self.spectra(),
-                totals.table(),
-                &spectra_metadata(prov, "all", totals),
-                true,
-            )?;
-        }
-        Ok(())
+    /// The summary set and `also`, less the files of `staged`: what committing `staged`
+    /// makes stale.
+    pub fn stale(&self, also: &[PathBuf], staged: &[Staged]) -> Vec<PathBuf> {
+        unstaged(self.summary_set().into_iter().chain(also.iter().cloned()), staged)
     }
 
-    /// Sums the `n` shards' spectra parts into `DIR/spectra.parquet` (when the study has
-    /// fatigue).
-    fn merge_spectra(&self, n: u64, scenario: &Scenario, prov: &Provenance) -> Result<Option<PathBuf>, DirError> {
+    /// `DIR/summary.parquet` and `DIR/exceedance.parquet` from `parts` (read wherever they
+    /// are, under their temporary names too), staged with the metadata `meta`. With fatigue,
+    /// the damages and lives join the summary, and `target_life_h` adds `life < target`
+    /// thresholds ([`thresholds`]).
+    pub fn stage_summaries(
+        &self,
+        parts: &[PathBuf],
+        scenario: &Scenario,
+        meta: &[(String, String)],
+    ) -> Result<Vec<Staged>, DirError> {
+        let rows = Rows::open(parts)?;
+        let columns = column_names(&parts[0])?;
+        let extra = fatigue_statistics(&columns.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+        let summary = stage_table(&self.summary(), summary_table(&rows, &extra)?, meta, true)?;
+        let exceedance = stage_table(
+            &self.exceedance(),
+            exceedance_table(&rows, &thresholds(scenario, &extra))?,
+            meta,
+            true,
+        )?;
+        Ok(vec![summary, exceedance])
+    }
+
+    /// Creates `DIR/spectra/` and stages `totals` as shard `shard`'s spectra part.
+    pub fn stage_spectra(
+        &self,
+        shard: Shard,
+        totals: &SpectraTotals,
+        prov: &Provenance,
+        force: bool,
+    ) -> Result<(OutputDir, Staged), DirError> {
+        let dir = OutputDir::create(&self.spectra_dir())?;
+        let staged = stage_table(
+            &self.spectra_part(shard),
+            totals.table(),
+            &spectra_metadata(&prov.metadata(&shard.text()), totals),
+            force,
+        )?;
+        Ok((dir, staged))
+    }
+
+    /// Stages `totals` as the whole study's `DIR/spectra.parquet`, with the summaries'
+    /// metadata `meta`.
+    pub fn stage_study_spectra(&self, totals: &SpectraTotals, meta: &[(String, String)]) -> Result<Staged, DirError> {
+        Ok(stage_table(
+            &self.spectra(),
+            totals.table(),
+            &spectra_metadata(meta, totals),
+            true,
+        )?)
+    }
+
+    /// Sums the spectra parts of `parts` (when the study has fatigue), each checked to be of
+    /// its instances part's study, shard and computation, into a staged `DIR/spectra.parquet`.
+    fn merge_spectra(&self, parts: &Parts, meta: &[(String, String)]) -> Result<Option<Staged>, DirError> {
+        let scenario = &parts.scenario;
         let Some(config) = scenario.fatigue().map(|f| f.config().expect("validated")) else {
             return Ok(None);
         };
         let dt = scenario.run().dt;
         let window_s = scenario.study().expect("study scenario").window(dt).seconds(dt);
         let mut totals = SpectraTotals::new(config, window_s, false);
-        for k in 0..n {
-            let t = read_table(&self.spectra_part(Shard { k, n })).map_err(|source| DirError::SpectraPart {
-                k,
-                n,
-                source,
-            })?;
+        for part in &parts.parts {
+            let Shard { k, n } = part.shard;
+            let path = self.spectra_part(part.shard);
+            let t = read_table(&path).map_err(|source| DirError::SpectraPart { k, n, source })?;
+            check_spectra_part(&path, t.metadata(), part, &parts.study_id)?;
             let count = t
                 .metadata()
                 .get("drumdrive.fatigue.instances")
@@ -237,14 +277,91 @@ impl StudyDir {
                 .unwrap_or(0);
             totals.add_table(&t, count)?;
         }
-        write_table(
-            &self.spectra(),
-            totals.table(),
-            &spectra_metadata(prov, "all", &totals),
-            true,
-        )?;
-        Ok(Some(self.spectra()))
+        Ok(Some(self.stage_study_spectra(&totals, meta)?))
     }
+}
+
+/// Fails unless the spectra part at `path` (metadata `meta`) says it is of study `study_id`,
+/// of `part`'s shard and computed as `part` was (its compute id recomputed from its keys, as
+/// for the parts).
+fn check_spectra_part(
+    path: &Path,
+    meta: &std::collections::BTreeMap<String, String>,
+    part: &Part,
+    study_id: &str,
+) -> Result<(), DirError> {
+    let key = |k: &str| meta.get(k).cloned().unwrap_or_default();
+    let checks = [
+        ("drumdrive.study_id", key("drumdrive.study_id"), study_id.to_string()),
+        ("drumdrive.shard", key("drumdrive.shard"), part.shard.text()),
+        (
+            "drumdrive.compute_id",
+            ComputedBy::from_metadata(meta).compute_id(),
+            part.compute_id.clone(),
+        ),
+    ];
+    for (key, found, expected) in checks {
+        if found != expected {
+            return Err(DirError::SpectraMismatch {
+                path: path.to_path_buf(),
+                key,
+                found,
+                expected,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// How the summaries of `parts` were computed: part 0's computation, or for a mix the
+/// backends and precisions there are, joined by `+`, without device keys.
+fn summary_computed_by(parts: &Parts) -> ComputedBy {
+    if !parts.mixed() {
+        return parts.parts[0].computed_by.clone();
+    }
+    let joined = |field: fn(&ComputedBy) -> &String| {
+        let mut seen: Vec<&str> = Vec::new();
+        for p in &parts.parts {
+            let v = field(&p.computed_by).as_str();
+            if !seen.contains(&v) {
+                seen.push(v);
+            }
+        }
+        seen.join("+")
+    };
+    ComputedBy {
+        backend: joined(|c| &c.backend),
+        precision: joined(|c| &c.precision),
+        device: Vec::new(),
+    }
+}
+
+/// The metadata of a study's summary set: `prov`'s for the whole study (`drumdrive.shard =
+/// all`) and `drumdrive.mixed = false`; for `parts` that differ in their computation,
+/// `drumdrive.mixed = true`, `drumdrive.compute_id = mixed` and `drumdrive.mixed_parts`, one
+/// `K/N backend precision (compute id)` per part, separated by `; `.
+pub fn summary_metadata(prov: &Provenance, parts: &Parts) -> Vec<(String, String)> {
+    if !parts.mixed() {
+        return unmixed_summary_metadata(prov);
+    }
+    let mut meta = prov.metadata("all");
+    for (key, value) in &mut meta {
+        if key == "drumdrive.compute_id" {
+            *value = "mixed".into();
+        }
+    }
+    let described: Vec<String> = parts.parts.iter().map(describe).collect();
+    meta.push(("drumdrive.mixed".into(), "true".into()));
+    meta.push(("drumdrive.mixed_parts".into(), described.join("; ")));
+    meta
+}
+
+/// The metadata of an unsharded study's summary set, computed by one backend: as
+/// [`summary_metadata`] gives it for parts that do not mix.
+pub fn unmixed_summary_metadata(prov: &Provenance) -> Vec<(String, String)> {
+    let mut meta = prov.metadata("all");
+    meta.push(("drumdrive.mixed".into(), "false".into()));
+    meta
 }
 
 /// The study's thresholds: those of `[[study.threshold]]`, then with `target_life_h` one
@@ -262,9 +379,9 @@ pub fn thresholds(scenario: &Scenario, extra: &[String]) -> Vec<Threshold> {
     thresholds
 }
 
-/// Provenance plus the spectra's own keys.
-fn spectra_metadata(prov: &Provenance, shard: &str, totals: &SpectraTotals) -> Vec<(String, String)> {
-    let mut meta = prov.metadata(shard);
+/// `meta` plus the spectra's own keys.
+fn spectra_metadata(meta: &[(String, String)], totals: &SpectraTotals) -> Vec<(String, String)> {
+    let mut meta = meta.to_vec();
     meta.extend(totals.metadata());
     meta
 }

@@ -1,12 +1,15 @@
 //! A whole study (or one shard of it) into its directory: the plan, the part file written
 //! row group by row group as the engine integrates, the shard's spectra and, for an
-//! unsharded study, the summaries. `drumdrive study` is this and its printing.
+//! unsharded study, the summary set, all committed at once when complete (and with them the
+//! removal of the summary set a shard makes stale). `drumdrive study` is this and its
+//! printing.
 
-use super::directory::{DirError, StudyDir, Summaries};
+use super::directory::{unmixed_summary_metadata, DirError, StudyDir, Summaries};
 use super::engine::{run_study, Execution, StudyError};
 use super::plan::StudyPlan;
 use super::shard::Shard;
 use crate::backends::Backend;
+use crate::output::files::{commit, OutputDir};
 use crate::output::parquet::{refuse_any_existing, OutputError, TableWriter};
 use crate::provenance::{ComputedBy, Provenance};
 use crate::scenario::{Scenario, ScenarioError};
@@ -20,7 +23,7 @@ pub struct StudyOptions {
     pub threads: Option<usize>,
     /// Instances per chunk; `None`: the backend's default batch.
     pub chunk: Option<usize>,
-    /// Replace this shard's existing part file.
+    /// Replace this shard's existing part file (and its spectra part).
     pub force: bool,
 }
 
@@ -61,8 +64,22 @@ pub enum RunStudyError {
     Output(#[from] OutputError),
     #[error(transparent)]
     Dir(#[from] DirError),
-    #[error("cannot create {}: {source}", .path.display())]
-    CreateDir { path: PathBuf, source: std::io::Error },
+    #[error(
+        "--shard {}: the study has {instances} instances, so {} of {} would hold none (and \
+         summarize could never complete the study); split it into at most {instances} shards",
+        .shard.text(),
+        empty_shards(*.shard, *.instances),
+        .shard.n
+    )]
+    EmptyShards { shard: Shard, instances: u64 },
+}
+
+/// `shard 3` or `shards 3–4`: the shards of `shard`'s split beyond `instances`.
+fn empty_shards(shard: Shard, instances: u64) -> String {
+    match shard.n - instances {
+        1 => format!("shard {instances}"),
+        _ => format!("shards {instances}–{}", shard.n - 1),
+    }
 }
 
 /// The study scenario at `path`, with `--instances` applied.
@@ -78,7 +95,10 @@ pub fn study_scenario(path: &Path, instances: Option<u64>) -> Result<Scenario, R
 }
 
 /// Runs shard `opts.shard` of the study of `scenario` on `backend` into `dir`; `progress` is
-/// told how far it has come after every chunk.
+/// told how far it has come after every chunk. A split into more shards than instances is
+/// refused before anything is done. The part, the shard's spectra part and, unsharded, the
+/// summary set are committed together; the commit removes the summary set (and a spectra
+/// part) that the new files leave stale.
 pub fn run(
     scenario: &Scenario,
     dir: &StudyDir,
@@ -87,15 +107,17 @@ pub fn run(
     progress: &mut dyn FnMut(StudyProgress),
 ) -> Result<StudyReport, RunStudyError> {
     let plan = StudyPlan::new(scenario).map_err(StudyError::from)?;
+    if opts.shard.n > plan.instances() {
+        return Err(RunStudyError::EmptyShards {
+            shard: opts.shard,
+            instances: plan.instances(),
+        });
+    }
     let how = plan.integration();
     let prov = Provenance::of_study(scenario, ComputedBy::of(backend));
     let part = dir.part(opts.shard);
     refuse_any_existing(&[&part], opts.force)?;
-    let parent = part.parent().expect("instances/ has a parent");
-    std::fs::create_dir_all(parent).map_err(|source| RunStudyError::CreateDir {
-        path: parent.to_path_buf(),
-        source,
-    })?;
+    let instances_dir = OutputDir::create(&dir.instances_dir())?;
     let exec = Execution {
         threads: opts
             .threads
@@ -120,17 +142,34 @@ pub fn run(
             })
         },
     )?;
-    writer.finish()?;
+    let mut staged = vec![writer.close()?];
+    let mut spectra_dir = None;
     if let Some(totals) = &spectra {
-        dir.write_spectra(opts.shard, totals, &prov)?;
+        let (created, part_spectra) = dir.stage_spectra(opts.shard, totals, &prov, opts.force)?;
+        staged.push(part_spectra);
+        spectra_dir = Some(created);
     }
     let summaries = if opts.shard == Shard::ALL {
-        let mut s = dir.write_summaries(std::slice::from_ref(&part), scenario, &prov)?;
-        s.spectra = spectra.as_ref().map(|_| dir.spectra());
-        Some(s)
+        let meta = unmixed_summary_metadata(&prov);
+        let rows = staged[0].temp_path().to_path_buf();
+        staged.extend(dir.stage_summaries(&[rows], scenario, &meta)?);
+        if let Some(totals) = &spectra {
+            staged.push(dir.stage_study_spectra(totals, &meta)?);
+        }
+        Some(Summaries {
+            summary: dir.summary(),
+            exceedance: dir.exceedance(),
+            spectra: spectra.as_ref().map(|_| dir.spectra()),
+        })
     } else {
         None
     };
+    let stale = dir.stale(&[dir.spectra_part(opts.shard)], &staged);
+    commit(staged, &stale)?;
+    instances_dir.keep();
+    if let Some(created) = spectra_dir {
+        created.keep();
+    }
     Ok(StudyReport {
         part,
         instances: total,

@@ -4,6 +4,7 @@ pub mod compare;
 pub mod directory;
 pub mod engine;
 pub mod execute;
+pub mod parts;
 pub mod plan;
 pub mod rows;
 pub mod shard;

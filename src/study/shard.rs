@@ -35,14 +35,29 @@ impl Shard {
         format!("part-{}-of-{}.parquet", self.k, self.n)
     }
 
-    /// The shard a [`Shard::file_name`] names; `None` for any other name.
-    pub fn from_file_name(name: &str) -> Option<Shard> {
-        let rest = name.strip_prefix("part-")?.strip_suffix(".parquet")?;
-        let (k, n) = rest.split_once("-of-")?;
-        Some(Shard {
-            k: k.parse().ok()?,
-            n: n.parse().ok()?,
-        })
+    /// The shard whose [`Shard::file_name`] is exactly `name`; for any other name (not of the
+    /// form, an alias such as `part-01-of-3.parquet`, K ≥ N) why it is none.
+    pub fn from_file_name(name: &str) -> Result<Shard, String> {
+        let form = || format!("`{name}` is not a part name: expected part-K-of-N.parquet with 0 ≤ K < N");
+        let rest = name
+            .strip_prefix("part-")
+            .and_then(|r| r.strip_suffix(".parquet"))
+            .ok_or_else(form)?;
+        let (k, n) = rest.split_once("-of-").ok_or_else(form)?;
+        let shard = Shard {
+            k: k.parse().map_err(|_| form())?,
+            n: n.parse().map_err(|_| form())?,
+        };
+        if shard.k >= shard.n {
+            return Err(form());
+        }
+        if shard.file_name() != name {
+            return Err(format!(
+                "`{name}` is an alias of `{}`: part names have no leading zeros or signs",
+                shard.file_name()
+            ));
+        }
+        Ok(shard)
     }
 
     /// `"K/N"`, as the metadata's `drumdrive.shard` holds it.
