@@ -7,6 +7,7 @@ mod backend;
 mod modes;
 mod progress;
 mod run;
+mod signals;
 mod study;
 mod validate;
 
@@ -112,8 +113,9 @@ enum Command {
     Adapters,
 }
 
-/// Parses the command line and runs the command.
+/// Sets up the signals (module `signals`), parses the command line and runs the command.
 pub fn main() -> ExitCode {
+    signals::install();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run {
