@@ -88,10 +88,14 @@ fn choose(mut all: Vec<wgpu::Adapter>, choice: &AdapterChoice) -> Result<wgpu::A
         }
         AdapterChoice::Index(i) => (*i < all.len()).then_some(*i),
     };
-    let described = match choice {
-        AdapterChoice::Auto => "auto (a hardware adapter)".to_string(),
+    let asked = match choice {
+        AdapterChoice::Auto => "a hardware adapter".to_string(),
         AdapterChoice::Name(text) => format!("name \"{text}\""),
         AdapterChoice::Index(i) => format!("index {i}"),
+    };
+    let described = match all.len() {
+        0 => format!("asked for {asked}; wgpu lists none on this machine"),
+        n => format!("asked for {asked}; none of the {n} listed matches"),
     };
     index.map(|i| all.swap_remove(i)).ok_or(GpuError::NoAdapter(described))
 }

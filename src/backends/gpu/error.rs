@@ -4,7 +4,11 @@
 /// A failure of the GPU backend.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GpuError {
-    #[error("no GPU adapter matches {0}")]
+    #[error(
+        "no GPU adapter found ({0}): install the Vulkan driver of a GPU, or Mesa's software driver \
+         lavapipe (Debian: apt-get install mesa-vulkan-drivers); `drumdrive adapters` lists what \
+         there is, and --backend cpu needs none"
+    )]
     NoAdapter(String),
     #[error("the GPU adapter \"{0}\" lacks SHADER_F64, which f64 shaders need")]
     NoF64(String),
