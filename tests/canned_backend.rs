@@ -138,7 +138,7 @@ fn a_study_runs_on_a_canned_backend() {
         .map(|i| 1e5 + 1000.0 * i as f64)
         .collect();
     let mean = completed.iter().sum::<f64>() / 16.0;
-    assert!((summary.f64_column("mean").unwrap()[row] - mean).abs() < 1e-6);
+    assert!((summary.opt_f64_column("mean").unwrap()[row].unwrap() - mean).abs() < 1e-6);
 }
 
 #[test]

@@ -6,7 +6,8 @@ use std::sync::Arc;
 
 use arrow::datatypes::{DataType, Field};
 use drumdrive::output::parquet::{
-    read_column_f64_opt, read_table, write_table, Column, OutputError, Table, TableWriter,
+    read_column_f64_opt, read_table, write_table, Column, OutputError, Table, TableWriter, SCHEMA_VERSION,
+    SCHEMA_VERSION_KEY,
 };
 
 /// A NaN with a payload other than the default one, to check bits survive.
@@ -167,7 +168,8 @@ fn metadata_lands_in_the_parquet_footer() {
     write_table(&path, sample_table(), &metadata(), false).unwrap();
 
     let read = read_table(&path).unwrap();
-    let expected: std::collections::BTreeMap<String, String> = metadata().into_iter().collect();
+    let mut expected: std::collections::BTreeMap<String, String> = metadata().into_iter().collect();
+    expected.insert(SCHEMA_VERSION_KEY.to_owned(), SCHEMA_VERSION.to_string());
     assert_eq!(read.metadata(), &expected);
 
     // Straight from the Parquet footer, as pyarrow or DuckDB see it.
