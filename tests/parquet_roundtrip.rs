@@ -6,7 +6,8 @@ use std::sync::Arc;
 
 use arrow::datatypes::{DataType, Field};
 use drumdrive::output::parquet::{
-    read_column_f64_opt, read_table, write_table, Column, OutputError, Table, TableWriter,
+    read_column_f64_opt, read_table, write_table, Column, OutputError, Table, TableWriter, SCHEMA_VERSION,
+    SCHEMA_VERSION_KEY,
 };
 
 /// A NaN with a payload other than the default one, to check bits survive.
@@ -71,9 +72,16 @@ fn tiny_table(value: f64) -> Table {
     table
 }
 
-fn temp_of(path: &Path) -> std::path::PathBuf {
+/// Whether `temp` is a temporary file of `path` of this process: `.NAME.<host>.<pid>.<n>.tmp`
+/// in the same directory.
+fn is_temp_of(temp: &Path, path: &Path) -> bool {
     let name = path.file_name().unwrap().to_str().unwrap();
-    path.with_file_name(format!(".{name}.tmp"))
+    let temp_name = temp.file_name().unwrap().to_str().unwrap();
+    let pid = format!(".{}.", std::process::id());
+    temp.parent() == path.parent()
+        && temp_name.starts_with(&format!(".{name}."))
+        && temp_name.ends_with(".tmp")
+        && temp_name.contains(&pid)
 }
 
 /// Every file in `dir`, by name, sorted.
@@ -160,9 +168,8 @@ fn metadata_lands_in_the_parquet_footer() {
     write_table(&path, sample_table(), &metadata(), false).unwrap();
 
     let read = read_table(&path).unwrap();
-    // The caller's keys, and the schema version every file carries.
     let mut expected: std::collections::BTreeMap<String, String> = metadata().into_iter().collect();
-    expected.insert("drumdrive.schema_version".into(), "1".into());
+    expected.insert(SCHEMA_VERSION_KEY.to_owned(), SCHEMA_VERSION.to_string());
     assert_eq!(read.metadata(), &expected);
 
     // Straight from the Parquet footer, as pyarrow or DuckDB see it.
@@ -279,12 +286,14 @@ fn a_writer_dropped_before_finish_leaves_no_file() {
     let path = dir.path().join("part-0-of-1.parquet");
 
     let mut writer = TableWriter::create(&path, &metadata(), false).unwrap();
-    assert!(temp_of(&path).exists(), "writes go to the dot-file temp");
+    let temp = writer.temp_path().to_path_buf();
+    assert!(is_temp_of(&temp, &path), "{}", temp.display());
+    assert!(temp.exists(), "writes go to the dot-file temp");
     writer.write(sample_table()).unwrap();
     assert!(!path.exists(), "nothing under the final name before finish");
     drop(writer);
     assert!(!path.exists());
-    assert!(!temp_of(&path).exists());
+    assert!(!temp.exists());
     assert!(dir_listing(dir.path()).is_empty());
 
     let unwritten = TableWriter::create(&path, &[], false).unwrap();

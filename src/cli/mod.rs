@@ -7,6 +7,7 @@ mod backend;
 mod modes;
 mod progress;
 mod run;
+mod signals;
 mod study;
 mod validate;
 
@@ -82,10 +83,14 @@ enum Command {
         #[command(flatten)]
         backend: BackendOptions,
     },
-    /// Check that all parts of a sharded study are present and write its summaries.
+    /// Check that the parts of a sharded study form one complete study and write its summaries.
     Summarize {
         /// The study's output directory.
         dir: PathBuf,
+        /// Accept parts computed differently (backend, precision, adapter, driver, shaders:
+        /// drumdrive.compute_id); the summaries then say drumdrive.mixed = true.
+        #[arg(long)]
+        allow_mixed: bool,
     },
     /// Run study instances 0…N−1 on the CPU reference and on the GPU and compare them
     /// statistic by statistic. Exit 0 pass, 1 tolerance failure, 2 adapter or device error.
@@ -109,9 +114,11 @@ enum Command {
     Adapters,
 }
 
-/// Parses the command line and runs the command. Usage errors, those clap finds and the
-/// combinations [`usage_error`] refuses, exit 2 with clap's message.
+/// Sets up the signals (module `signals`), parses the command line and runs the command.
+/// Usage errors, those clap finds and the combinations [`usage_error`] refuses, exit 2 with
+/// clap's message.
 pub fn main() -> ExitCode {
+    signals::install();
     let cli = Cli::parse();
     if let Some(message) = usage_error(&cli.command) {
         Cli::command().error(ErrorKind::ArgumentConflict, message).exit();
@@ -150,7 +157,7 @@ pub fn main() -> ExitCode {
             };
             study::study(&scenario, &out, instances, &opts, b.as_ref())
         }),
-        Command::Summarize { dir } => study::summarize(&dir),
+        Command::Summarize { dir, allow_mixed } => study::summarize(&dir, allow_mixed),
         Command::Validate {
             scenario,
             instances,
