@@ -147,6 +147,7 @@ fn summarize_does_not_take_a_name_beyond_the_shard_bound_for_a_part() {
     let r = drumdrive(&["summarize", dir.path().to_str().unwrap()]);
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert_eq!(r.status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("no part-K-of-N.parquet files"), "{stderr}");
+    // The name is refused as a part name, naming the bound (study::parts).
+    assert!(stderr.contains("above MAX_SHARDS = 10000"), "{stderr}");
     assert!(!dir.path().join("summary.parquet").exists());
 }

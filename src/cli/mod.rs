@@ -115,7 +115,7 @@ enum Command {
 }
 
 /// Sets up the signals (module `signals`), parses the command line and runs the command.
-/// Usage errors, those clap finds and the combinations [`usage_error`] refuses, exit 2 with
+/// Usage errors, those clap finds and the combinations `usage_error` refuses, exit 2 with
 /// clap's message.
 pub fn main() -> ExitCode {
     signals::install();
