@@ -15,7 +15,7 @@
 
 use super::directory::DirError;
 use super::shard::Shard;
-use crate::output::parquet::read_column_decoding_all;
+use crate::output::parquet::{read_column_decoding_all, ReadTable};
 use crate::provenance::{ComputedBy, Provenance, StudyKey};
 use crate::scenario::Scenario;
 use std::collections::BTreeMap;
@@ -50,13 +50,16 @@ impl Parts {
     /// `allow_mixed`, parts may differ in how they were computed.
     pub fn check(instances: &Path, allow_mixed: bool) -> Result<Parts, DirError> {
         let found = complete_split(instances, discover(instances)?)?;
-        let first = &found[0].1;
-        let meta0 = read_column_decoding_all(first, "instance")?.metadata().clone();
-        let (scenario, study_id) = own_study(first, &meta0)?;
+        let mut first = Some(read_column_decoding_all(&found[0].1, "instance")?);
+        let (scenario, study_id) = own_study(&found[0].1, first.as_ref().expect("read").metadata())?;
         let total = scenario.study().expect("a study scenario").instances;
         let mut parts: Vec<Part> = Vec::with_capacity(found.len());
         for (shard, path) in found {
-            let part = check_part(shard, path, &study_id, total)?;
+            let table = match first.take() {
+                Some(t) => t,
+                None => read_column_decoding_all(&path, "instance")?,
+            };
+            let part = check_part(shard, path, &table, &study_id, total)?;
             if let Some(p0) = parts
                 .first()
                 .filter(|p0| !allow_mixed && p0.compute_id != part.compute_id)
@@ -206,10 +209,9 @@ fn study_id(path: &Path, meta: &BTreeMap<String, String>) -> Result<String, DirE
         })
 }
 
-/// Reads the part of `shard` at `path` whole and checks it against the study `study_id` of
-/// `total` instances.
-fn check_part(shard: Shard, path: PathBuf, study: &str, total: u64) -> Result<Part, DirError> {
-    let table = read_column_decoding_all(&path, "instance")?;
+/// Checks the part of `shard` at `path`, read whole into `table` (its instance column and
+/// metadata), against the study `study` of `total` instances.
+fn check_part(shard: Shard, path: PathBuf, table: &ReadTable, study: &str, total: u64) -> Result<Part, DirError> {
     let meta = table.metadata();
     let id = study_id(&path, meta)?;
     if id != study {
