@@ -550,6 +550,20 @@ fn a_forced_study_without_fatigue_removes_the_old_spectra() {
     assert!(out.join("summary.parquet").exists());
 }
 
+#[test]
+fn a_leftover_spectra_part_needs_force_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), "s", 12, 0.11, 7);
+    let out = dir.path().join("out");
+    study(&s, &out, &[]);
+    std::fs::remove_file(out.join("instances").join("part-0-of-1.parquet")).unwrap();
+    let o = drumdrive(&["study", arg(&s), "--out", arg(&out)]);
+    assert_fails_saying(&o, &["spectra/part-0-of-1.parquet", "already exists", "--force"]);
+    assert!(!out.join("instances").join("part-0-of-1.parquet").exists());
+    study(&s, &out, &["--force"]);
+    assert!(out.join("instances").join("part-0-of-1.parquet").exists());
+}
+
 /// A regular file at `dir/file`, so that `dir/file/sub` cannot be created.
 fn blocked(dir: &Path) -> PathBuf {
     let file = dir.join("file");

@@ -23,7 +23,8 @@ pub struct StudyOptions {
     pub threads: Option<usize>,
     /// Instances per chunk; `None`: the backend's default batch.
     pub chunk: Option<usize>,
-    /// Replace this shard's existing part file (and its spectra part).
+    /// Replace this shard's existing part file and spectra part (without it, either one
+    /// existing is an error before any work).
     pub force: bool,
 }
 
@@ -116,7 +117,7 @@ pub fn run(
     let how = plan.integration();
     let prov = Provenance::of_study(scenario, ComputedBy::of(backend));
     let part = dir.part(opts.shard);
-    refuse_any_existing(&[&part], opts.force)?;
+    refuse_any_existing(&[&part, &dir.spectra_part(opts.shard)], opts.force)?;
     let instances_dir = OutputDir::create(&dir.instances_dir())?;
     let exec = Execution {
         threads: opts
