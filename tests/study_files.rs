@@ -250,19 +250,14 @@ fn summarize_names_a_few_missing_parts_of_a_huge_split_without_listing_all() {
     let dir = tempfile::tempdir().unwrap();
     let (_, out) = sharded(dir.path(), 1);
     let parts = out.join("instances");
-    std::fs::rename(
-        parts.join("part-0-of-1.parquet"),
-        parts.join("part-0-of-18446744073709551615.parquet"),
-    )
-    .unwrap();
+    std::fs::rename(parts.join("part-0-of-1.parquet"), parts.join("part-0-of-10000.parquet")).unwrap();
+    // The largest split a part name may claim (MAX_SHARDS); beyond it the name itself is
+    // refused (tests/cli_misuse.rs).
     let started = Instant::now();
     let o = summarize(&out, &[]);
     assert_fails_saying(
         &o,
-        &[
-            "18446744073709551614 of the 18446744073709551615 parts are missing",
-            "part 1, 2, 3, 4, 5, 6, 7, 8, …",
-        ],
+        &["9999 of the 10000 parts are missing", "part 1, 2, 3, 4, 5, 6, 7, 8, …"],
     );
     assert!(started.elapsed() < Duration::from_secs(30));
 }
