@@ -291,7 +291,7 @@ fn main() {
         let h = how(fatigue);
         inputs
             .par_iter()
-            .map(|i| integrate_instance::<f64>(i, &h, None).map(|(r, _)| r).unwrap())
+            .map(|i| integrate_instance::<f64>(i, &h, None).0)
             .collect()
     };
     let (t0, t1, without, with) = pair(cpu_repeats, |f| cpu_run(&inputs, f));
@@ -305,7 +305,7 @@ fn main() {
     let (t0, t1, without, with) = pair(cpu_repeats, |fatigue| {
         let h = how(fatigue);
         few.iter()
-            .map(|i| integrate_instance::<f64>(i, &h, None).map(|(r, _)| r).unwrap())
+            .map(|i| integrate_instance::<f64>(i, &h, None).0)
             .collect::<Vec<_>>()
     });
     check("CPU 1 thread", &without, &with);

@@ -123,7 +123,7 @@ fn main() {
         let cpu = rate(&inputs, steps, || {
             inputs
                 .par_iter()
-                .map(|i| integrate_instance::<f64>(i, &how, None).map(|(r, _)| r).unwrap().fate)
+                .map(|i| integrate_instance::<f64>(i, &how, None).0.fate)
                 .collect()
         });
         println!("| {count} | CPU f64 (rayon) | {cpu:.0} | — |");

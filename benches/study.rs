@@ -33,7 +33,7 @@ fn study(instances: u64, steps: u64) -> (Scenario, Integration) {
         dt,
         start: scenario.run().start,
         window: Window::new(steps as i64 / 2, steps as i64, dt),
-        max_compression: study.max_compression_m,
+        max_compression: study.max_compression_m.expect("resolved when the scenario is read"),
         fatigue: None,
     };
     (scenario, how)

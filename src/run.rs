@@ -34,6 +34,8 @@ pub enum RunError {
     Plan(#[from] PlanError),
     #[error("the integration diverged at t = {t:.6} s (step {step}); nothing written")]
     Diverged { t: f64, step: i64 },
+    #[error("{reason}; nothing written")]
+    OutsideTable { reason: String },
     #[error("--study-instance {k}: the study has instances 0…{last}")]
     NoSuchInstance { k: u64, last: u64 },
     #[error(
@@ -84,16 +86,27 @@ pub fn run_scenario(
         window: SeriesCase::default_window(&params, steps),
         steps,
         record_every: Some(scenario.run().record_every),
-        max_compression: DEFAULT_MAX_COMPRESSION,
+        max_compression: scenario
+            .run()
+            .max_compression_m
+            .expect("the bound is resolved when the scenario is read"),
         fatigue: fatigue.map(|c| (c, SeriesCase::whole_run_fatigue(steps, params.dt))),
         params,
     };
     let output = backend.integrate_series(&case, progress)?;
-    if let Fate::Diverged { step } = output.fate {
-        return Err(RunError::Diverged {
-            t: step as f64 * case.params.dt,
-            step,
-        });
+    match output.fate {
+        Fate::Diverged { step } => {
+            return Err(RunError::Diverged {
+                t: step as f64 * case.params.dt,
+                step,
+            })
+        }
+        Fate::OutsideTable { .. } => {
+            return Err(RunError::OutsideTable {
+                reason: output.reason.unwrap_or_default(),
+            })
+        }
+        _ => {}
     }
     let (report, staged) = stage_series(out, &case, output, series, &meta, force)?;
     commit_run(out, &["timeseries.parquet", "spectra.parquet"], staged)?;
@@ -101,13 +114,10 @@ pub fn run_scenario(
     Ok(report)
 }
 
-/// Divergence bound of a plain run, m: 1 mm of compression (the study's default).
-pub const DEFAULT_MAX_COMPRESSION: f64 = 1e-3;
-
 /// `drumdrive run SCENARIO --study-instance K`: instance `k` of the study of `scenario`
-/// exactly (same inputs, errors, inclusions): its time series (up to a divergence too) and
-/// its study row. An instance without the steady state it needs is not integrated: only its
-/// row is written.
+/// exactly (same inputs, errors, inclusions): its time series (up to a divergence, stall or
+/// table excursion too) and its study row. An instance whose drawn design is invalid or that
+/// lacks the steady state it needs is not integrated: only its row is written.
 pub fn replay_instance(
     scenario: &Scenario,
     k: u64,
@@ -137,10 +147,12 @@ pub fn replay_instance(
     let meta = Provenance::of_study(scenario, ComputedBy::of(backend)).metadata(&format!("instance {k}"));
     let created = OutputDir::create(out)?;
     let mut stats = TableWriter::create(&stats_path, &meta, force)?;
-    let params = how.params(&inputs);
-    let (result, case, output) = if how.lacks_steady_state(&params) {
-        (InstanceResult::no_steady_state(&params, &how), None, None)
+    let (result, case, output) = if let Some(rule) = plan.invalid_reason(&inputs) {
+        (InstanceResult::invalid(&how, rule), None, None)
+    } else if how.lacks_steady_state(&how.params(&inputs)) {
+        (InstanceResult::no_steady_state(&how.params(&inputs), &how), None, None)
     } else {
+        let params = how.params(&inputs);
         let case = how.case(params, Some(scenario.run().record_every));
         let output = backend.integrate_series(&case, &mut |_| {})?;
         (

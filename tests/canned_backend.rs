@@ -81,6 +81,7 @@ impl Backend for Canned {
                     static_force: 5e4,
                     dt: how.dt,
                     fatigue: None,
+                    reason: None,
                 }
             })
             .collect();

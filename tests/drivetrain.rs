@@ -4,7 +4,7 @@ mod common;
 
 use drumdrive::backends::cpu::run::integrate_series;
 use drumdrive::backends::cpu::Integrator;
-use drumdrive::integration::SeriesCase;
+use drumdrive::integration::{Fate, SeriesCase};
 use drumdrive::model::design::{MotorModel, StiffnessModel};
 use drumdrive::model::initial::{loaded, synchronous};
 use drumdrive::model::params::Params;
@@ -106,8 +106,7 @@ fn contact_loss_with_an_error_larger_than_the_static_compression() {
             window: Window::new(0, steps as i64, p.dt),
         },
         &mut |_| {},
-    )
-    .unwrap();
+    );
     assert!(zero_force > 0, "meshes never lost contact");
     assert!(out.stats.separations_sp > 0, "no sun–planet separations counted");
     assert!(out.stats.separations_pr > 0, "no planet–ring separations counted");
@@ -129,8 +128,7 @@ fn no_separations_under_load_with_small_errors() {
             window: Window::new(0, 20_000, p.dt),
         },
         &mut |_| {},
-    )
-    .unwrap();
+    );
     assert_eq!((out.stats.separations_sp, out.stats.separations_pr), (0, 0));
 }
 
@@ -154,21 +152,21 @@ fn a_base_load_above_breakdown_stalls_the_motor() {
             window: Window::new(0, steps as i64, p.dt),
         },
         &mut |_| {},
-    )
-    .unwrap();
+    );
     let stall = out.stats.stall_step.expect("stall reported");
-    let slip = out.series.column("slip").unwrap();
+    // Issue 10 item 6: the integration ends at the stall state, the last row is within a
+    // recording interval before it.
+    assert_eq!(out.fate, Fate::Stalled { step: stall });
     let t = out.series.column("t_s").unwrap();
-    let first_past = t
-        .iter()
-        .zip(slip)
-        .find(|(_, &s)| s > p.motor.sk)
-        .map(|(t, _)| *t)
-        .unwrap();
     let stall_t = stall as f64 * p.dt;
+    let last = *t.last().unwrap();
     assert!(
-        stall_t <= first_past && first_past - stall_t < 1000.0 * p.dt,
-        "stall at {stall_t} s, recorded slip past sk at {first_past} s"
+        last <= stall_t && stall_t - last < 1000.0 * p.dt,
+        "stall at {stall_t} s, last recorded row at {last} s"
+    );
+    assert!(
+        stall < steps as i64 / 2,
+        "the motor stalls early under 120 % of breakdown"
     );
     // At the base load of the paper the motor does not stall.
     let p = common::params(&common::baseline_design(), 5e-6);
@@ -183,7 +181,6 @@ fn a_base_load_above_breakdown_stalls_the_motor() {
             window: Window::new(0, 40_000, p.dt),
         },
         &mut |_| {},
-    )
-    .unwrap();
+    );
     assert_eq!(out.stats.stall_step, None);
 }

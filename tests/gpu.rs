@@ -268,7 +268,7 @@ fn integration(steps: i64, n_from: i64, start: Start, max_compression: f64) -> I
 fn cpu(inputs: &[InstanceInputs], how: &Integration) -> Vec<InstanceResult> {
     inputs
         .iter()
-        .map(|i| integrate_instance::<f64>(i, how, None).map(|(r, _)| r).unwrap())
+        .map(|i| integrate_instance::<f64>(i, how, None).0)
         .collect()
 }
 
@@ -342,8 +342,12 @@ fn compare(gpu: &[InstanceResult], cpu: &[InstanceResult], rel: Option<&dyn Fn(u
     for (k, (g, c)) in gpu.iter().zip(cpu).enumerate() {
         assert_eq!(g.fate, c.fate, "instance {k}: fate");
         assert_eq!(g.static_force, c.static_force);
-        let (Some(gs), Some(cs)) = (&g.stats, &c.stats) else {
-            assert_eq!(g.stats.is_some(), c.stats.is_some(), "instance {k}: statistics present");
+        let (Some(gs), Some(cs)) = (g.window_stats(), c.window_stats()) else {
+            assert_eq!(
+                g.window_stats().is_some(),
+                c.window_stats().is_some(),
+                "instance {k}: statistics present"
+            );
             continue;
         };
         assert_eq!(gs.stall_step.is_some(), cs.stall_step.is_some(), "instance {k}: stall");
@@ -405,7 +409,7 @@ fn series_matches_the_cpu_reference() {
         max_compression: 1e-3,
         fatigue: None,
     };
-    let cpu = integrate_series::<f64>(&case, &mut |_| {}).unwrap();
+    let cpu = integrate_series::<f64>(&case, &mut |_| {});
     let out = gpu.f32.run_series(&case).unwrap();
     assert_eq!(out.fate, Fate::Completed);
     assert_eq!(out.series.len(), cpu.series.len());
@@ -539,12 +543,13 @@ fn divergence_is_reported_at_the_cpu_step() {
         let got = runner.run_chunk(loaded, &how).unwrap().results;
         assert!(got
             .iter()
-            .all(|r| r.fate == Fate::Diverged { step: 0 } && r.stats.is_none()));
+            .all(|r| r.fate == Fate::Diverged { step: 0 } && r.window_stats().is_none()));
     }
     // From the synchronous start the compressions grow from zero: a bound between the CPU's
-    // largest compressions at two consecutive states is crossed at the later one.
+    // largest compressions at two consecutive states is crossed at the later one (the
+    // divergence rule looks at δ itself: an opening mesh, δ < 0, is not divergence).
     let input = &instances()[0];
-    let sync = integration(500, 100, Start::Synchronous, 1e-3);
+    let sync = integration(20_000, 100, Start::Synchronous, 1e-3);
     let p = &sync.params(input);
     let mut it = Integrator::new(p, initial_state(p, Start::Synchronous).unwrap());
     let largest = |it: &Integrator<f64>| {
@@ -552,8 +557,8 @@ fn divergence_is_reported_at_the_cpu_step() {
         e.sp[..p.planets]
             .iter()
             .chain(&e.pr[..p.planets])
-            .map(|m| m.compression.abs())
-            .fold(0.0, f64::max)
+            .map(|m| m.compression)
+            .fold(f64::NEG_INFINITY, f64::max)
     };
     let mut history = vec![largest(&it)];
     while *history.last().unwrap() <= 2e-6 {
@@ -563,23 +568,80 @@ fn divergence_is_reported_at_the_cpu_step() {
     let k = history.len() - 1;
     let bound = (history[k - 1] * history[k]).sqrt();
     assert!(
-        history.iter().all(|m| (m / bound).ln().abs() > 1e-4),
+        history.iter().all(|m| ((m - bound) / bound).abs() > 1e-4),
         "the bound is not clear of every state"
     );
     let how = Integration {
         max_compression: bound,
         ..sync
     };
-    let expected = integrate_instance::<f64>(input, &how, None)
-        .map(|(r, _)| r)
-        .unwrap()
-        .fate;
-    assert!(matches!(expected, Fate::Diverged { .. }));
+    let expected = integrate_instance::<f64>(input, &how, None).0.fate;
+    assert_eq!(expected, Fate::Diverged { step: k as i64 }, "bound {bound:e}");
     for runner in runners.iter().flatten() {
         let got = runner.run_chunk(std::slice::from_ref(input), &how).unwrap().results;
         assert_eq!(got[0].fate, expected, "{:?}", runner.precision());
     }
     eprintln!("divergence from the synchronous start at {expected:?} (bound {bound:e} m)");
+}
+
+/// Issue 10 item 1: a runaway state (a shaft far stiffer than its RK4 limit at 5 µs) ends
+/// its instance as diverged on the GPU as on the CPU, with no compression bound at all.
+#[test]
+fn item1_a_runaway_state_diverges_on_the_gpu_as_on_the_cpu() {
+    let Some(gpu) = gpu() else { return };
+    let mut d = common::baseline_design();
+    d.shafts.k_mpe *= 1e12;
+    let input = [inputs(0, d), instances().remove(0)];
+    let how = integration(2000, 100, Start::Loaded, f64::MAX);
+    let cpu = cpu(&input, &how);
+    assert!(matches!(cpu[0].fate, Fate::Diverged { .. }), "{:?}", cpu[0].fate);
+    assert_eq!(cpu[1].fate, Fate::Completed);
+    for runner in [Some(&gpu.f32), gpu.f64.as_ref()].iter().flatten() {
+        let got = runner.run_chunk(&input, &how).unwrap().results;
+        assert!(
+            matches!(got[0].fate, Fate::Diverged { .. }),
+            "{:?}: {:?}",
+            runner.precision(),
+            got[0].fate
+        );
+        assert_eq!(
+            got[1].fate,
+            Fate::Completed,
+            "the other instance of the chunk is unharmed"
+        );
+    }
+}
+
+/// Issue 10 item 6: a stall ends the integration at the stall state on the GPU as on the
+/// CPU; the statistics up to it are kept.
+#[test]
+fn item6_a_stall_stops_the_gpu_integration_at_the_cpu_step() {
+    let Some(gpu) = gpu() else { return };
+    let mut d = common::baseline_design();
+    d.motor.model = MotorModel::Circuit;
+    d.load.pulse.clear();
+    d.load.m0 = 1.2 * 5239.0 * 46.2;
+    let input = [inputs(0, d)];
+    let how = integration(40_000, 1, Start::Synchronous, 1e-3);
+    let cpu = cpu(&input, &how);
+    let Fate::Stalled { step } = cpu[0].fate else {
+        panic!("{:?}", cpu[0].fate)
+    };
+    assert_eq!(cpu[0].stall_step(), Some(step));
+    for runner in [Some(&gpu.f32), gpu.f64.as_ref()].iter().flatten() {
+        let got = runner.run_chunk(&input, &how).unwrap().results;
+        let Fate::Stalled { step: g } = got[0].fate else {
+            panic!("{:?}: {:?}", runner.precision(), got[0].fate)
+        };
+        assert!(
+            (g - step).abs() <= 20,
+            "{:?}: GPU stall at {g}, CPU at {step}",
+            runner.precision()
+        );
+        let (gs, cs) = (got[0].window_stats().unwrap(), cpu[0].window_stats().unwrap());
+        let (gm, cm) = (gs.min_motor_speed.unwrap().value, cs.min_motor_speed.unwrap().value);
+        assert!((gm - cm).abs() < 1e-2 * cm, "min motor speed GPU {gm} CPU {cm}");
+    }
 }
 
 #[test]
@@ -802,7 +864,7 @@ fn a_series_with_fatigue_on_the_gpu_matches_run_case() {
         max_compression: 1e-3,
         fatigue: Some((config, Window::new(1, 3000, DT))),
     };
-    let cpu = integrate_series::<f64>(&case, &mut |_| {}).unwrap().fatigue.unwrap();
+    let cpu = integrate_series::<f64>(&case, &mut |_| {}).fatigue.unwrap();
     let got = gpu.f32.run_series(&case).unwrap();
     let gpu = got.fatigue.unwrap();
     let (gs, cs) = (gpu.spectra.as_ref().unwrap(), cpu.spectra.as_ref().unwrap());

@@ -27,7 +27,7 @@ impl Run {
             window: SeriesCase::default_window(&p, steps),
         };
         Run {
-            out: integrate_series::<f64>(&case, &mut |_| {}).unwrap(),
+            out: integrate_series::<f64>(&case, &mut |_| {}),
             dt: p.dt,
         }
     }

@@ -44,6 +44,10 @@ fn sample_table() -> Table {
     table.push("ok", Column::Bool((0..rows).map(|i| i % 4 == 1).collect()));
     table.push("label", Column::Utf8((0..rows).map(|i| format!("run-{i} µ")).collect()));
     table.push(
+        "why",
+        Column::OptUtf8((0..rows).map(|i| (i % 3 == 0).then(|| format!("rule {i}"))).collect()),
+    );
+    table.push(
         "tooth_load",
         Column::ListF64(
             (0..rows)
@@ -103,10 +107,10 @@ fn schema_names_order_types_and_nullability_round_trip() {
     let read = read_table(&path).unwrap();
     assert_eq!(
         read.column_names(),
-        ["t_s", "peak", "step", "failed_at", "ok", "label", "tooth_load"]
+        ["t_s", "peak", "step", "failed_at", "ok", "label", "why", "tooth_load"]
     );
     let item = Arc::new(Field::new_list_field(DataType::Float64, false));
-    assert_eq!(read.schema().fields().len(), 7);
+    assert_eq!(read.schema().fields().len(), 8);
     let expected = [
         ("t_s", DataType::Float64, false),
         ("peak", DataType::Float64, true),
@@ -114,6 +118,7 @@ fn schema_names_order_types_and_nullability_round_trip() {
         ("failed_at", DataType::Int64, true),
         ("ok", DataType::Boolean, false),
         ("label", DataType::Utf8, false),
+        ("why", DataType::Utf8, true),
         ("tooth_load", DataType::List(item), false),
     ];
     for (field, (name, data_type, nullable)) in read.schema().fields().iter().zip(expected) {
@@ -149,6 +154,10 @@ fn values_round_trip_bit_exact_with_nulls_and_empty_lists() {
             Column::OptI64(values) => assert_eq!(&read.opt_i64_column(name).unwrap(), values),
             Column::Bool(values) => assert_eq!(&read.bool_column(name).unwrap(), values),
             Column::Utf8(values) => assert_eq!(&read.utf8_column(name).unwrap(), values),
+            Column::OptUtf8(values) => {
+                assert_eq!(&read.opt_utf8_column(name).unwrap(), values);
+                assert!(values.iter().any(Option::is_none) && values.iter().any(Option::is_some));
+            }
             Column::ListF64(values) => {
                 let lists = read.list_f64_column(name).unwrap();
                 assert_eq!(&lists, values);
@@ -226,6 +235,7 @@ fn two_writes_make_two_row_groups_read_back_concatenated() {
     second.push("failed_at", Column::OptI64(vec![Some(5), None]));
     second.push("ok", Column::Bool(vec![true, false]));
     second.push("label", Column::Utf8(vec!["a".into(), String::new()]));
+    second.push("why", Column::OptUtf8(vec![None, Some("b".into())]));
     second.push("tooth_load", Column::ListF64(vec![vec![], vec![9.0; 3]]));
     writer.write(second).unwrap();
     writer.finish().unwrap();

@@ -44,7 +44,7 @@ fn deviation_form<T: drumdrive::model::real::Real>(p: &Params<f64>, steps: u64) 
         fatigue: None,
         window: SeriesCase::default_window(p, steps),
     };
-    let s = integrate_series::<T>(&case, &mut |_| {}).unwrap().stats;
+    let s = integrate_series::<T>(&case, &mut |_| {}).stats;
     Figures {
         mean_force: s.steady.unwrap().sp_force,
         drop: s.motor_speed_drop.unwrap(),

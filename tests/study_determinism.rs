@@ -93,7 +93,12 @@ fn cells(t: &ReadTable, name: &str) -> Vec<String> {
             .map(|v| format!("{v:?}"))
             .collect(),
         DataType::Boolean => t.bool_column(name).unwrap().iter().map(|v| v.to_string()).collect(),
-        DataType::Utf8 => t.utf8_column(name).unwrap(),
+        DataType::Utf8 => t
+            .opt_utf8_column(name)
+            .unwrap()
+            .into_iter()
+            .map(|v| v.unwrap_or_else(|| "null".into()))
+            .collect(),
         _ => t
             .list_f64_column(name)
             .unwrap()
@@ -355,7 +360,7 @@ t_to = 0.04
         max_compression: 1e-3,
         fatigue: None,
     };
-    let stats = integrate_series::<f64>(&case, &mut |_| {}).unwrap().stats;
+    let stats = integrate_series::<f64>(&case, &mut |_| {}).stats;
     let peak = read_table(&out.join("instances/part-0-of-1.parquet"))
         .unwrap()
         .opt_f64_column("peak_sp_force_n")

@@ -47,6 +47,7 @@ fn result(peak: f64) -> InstanceResult {
         static_force: 5.5e4,
         dt: 5e-6,
         fatigue: None,
+        reason: None,
     }
 }
 
@@ -97,6 +98,7 @@ fn stalls_and_near_breakdown_instances_are_compared_on_flags_only() {
     let mut stalled = record(2e5);
     stalled.stall_step = Some(100);
     let stalled = InstanceResult {
+        fate: Fate::Stalled { step: 100 },
         stats: Some(stalled),
         ..result(2e5)
     };

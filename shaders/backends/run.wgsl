@@ -1,6 +1,6 @@
 // CPU twin: src/backends/cpu/run.rs — the entry point, which does for a bounded number of
-// steps what `Integrator::step` and `run_case` do on the CPU: step, test for divergence,
-// record the statistics, the fatigue counts when the chunk asks for them (and the rows of a
+// steps what `Integrator::step` and `integrate_series` do on the CPU: step, test for
+// divergence, record the statistics, stop at a stall, the fatigue counts when the chunk asks for them (and the rows of a
 // time series).
 //
 // The first stage of a step is the evaluation at its start, made at one place in the loop for
@@ -47,14 +47,21 @@ fn state_nonfinite(y: Vector) -> bool {
         || any_nonfinite(y[4]) || any_nonfinite(y[5]) || any_nonfinite(y[6]) || any_nonfinite(y[7]);
 }
 
-/// Whether a compression is beyond the bound or not finite (`run_case`).
+/// The divergence rule (`diverges` in src/integration/outcome.rs): compression `delta` not
+/// finite or beyond the bound, or with backlash, the back-side compression −(δ + b) beyond it.
+fn diverges(law: MeshLaw, delta: real, bound: real) -> bool {
+    if (is_nonfinite(delta) || delta > bound) {
+        return true;
+    }
+    return law.has_backlash != 0u && -(delta + law.backlash) > bound;
+}
+
+/// Whether any mesh diverges (`integrate_series`).
 fn compression_exceeded(p: InstanceParams, e: Eval) -> bool {
     var sp = e.sp;
     var pr = e.pr;
     for (var k = 0u; k < p.planets; k++) {
-        let a = sp[k].compression;
-        let b = pr[k].compression;
-        if (is_nonfinite(a) || is_nonfinite(b) || abs(a) > p.max_compression || abs(b) > p.max_compression) {
+        if (diverges(p.sp, sp[k].compression, p.max_compression) || diverges(p.pr, pr[k].compression, p.max_compression)) {
             return true;
         }
     }
@@ -88,7 +95,8 @@ fn budget_probe() -> bool {
 
 /// Advances instance `id` by up to `control.steps_per_dispatch` steps, not past
 /// `control.n_stop`, recording every new state; flags divergence (non-finite state or a
-/// compression beyond the bound, at the state it occurs) and a short dispatch (the step guard).
+/// compression beyond the bound, at the state it occurs), a stall (at the stall state, which
+/// is recorded) and a short dispatch (the step guard).
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let i = id.x + id.y * groups.x * WORKGROUP_SIZE;
@@ -128,6 +136,12 @@ fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
                 record_fatigue(&fa, i, n, p, o, k1);
             }
             write_row(n, o, k1);
+            // A stall inside the window ends the integration at the stall state (issue 10
+            // item 6): it is recorded, nothing after it.
+            if (acc.stall_step != NONE) {
+                status = STALLED;
+                break;
+            }
         }
         if (n >= goal) {
             break;

@@ -10,7 +10,6 @@ pub mod cpu;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 
-use crate::backends::cpu::RunError;
 use crate::integration::{Batch, InstanceInputs, Integration, Precision, SeriesCase, SeriesOutput};
 
 /// A backend that integrates instances of the model (MODEL.md §6).
@@ -50,12 +49,6 @@ pub trait Backend: Sync {
 /// Why a backend gave no results.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BackendError {
-    /// An instance failed in a way that stops the batch (a table motor outside its table).
-    #[error("instance {instance}: {source}")]
-    Instance { instance: u64, source: RunError },
-    /// The case of a single run failed the same way.
-    #[error(transparent)]
-    Run(#[from] RunError),
     /// The GPU backend failed (a device error: exit code 2).
     #[cfg(feature = "gpu")]
     #[error(transparent)]
@@ -66,14 +59,6 @@ pub enum BackendError {
     /// The backend cannot be set up as asked (exit code 2).
     #[error("{0}")]
     Unavailable(String),
-}
-
-impl BackendError {
-    /// Whether this is a device or setup failure (exit code 2) rather than one of the
-    /// instances (exit code 1).
-    pub fn is_device(&self) -> bool {
-        !matches!(self, BackendError::Instance { .. } | BackendError::Run(_))
-    }
 }
 
 /// Which backend the user asked for.

@@ -7,12 +7,11 @@ mod backend;
 mod modes;
 mod progress;
 mod run;
-mod signals;
 mod study;
 mod validate;
 
 use crate::backends::BackendError;
-use crate::study::execute::StudyOptions;
+use crate::study::execute::{StudyOptions, MAX_CHUNK, MAX_THREADS_PER_CORE};
 use crate::study::shard::Shard;
 use backend::{BackendOptions, PrecisionArg};
 use clap::error::ErrorKind;
@@ -114,11 +113,11 @@ enum Command {
     Adapters,
 }
 
-/// Sets up the signals (module `signals`), parses the command line and runs the command.
-/// Usage errors, those clap finds and the combinations `usage_error` refuses, exit 2 with
-/// clap's message.
+/// Sets up the signals ([`crate::output::signals`]), parses the command line and runs the
+/// command. Usage errors, those clap finds and the combinations `usage_error` refuses, exit 2
+/// with clap's message.
 pub fn main() -> ExitCode {
-    signals::install();
+    crate::output::signals::install();
     let cli = Cli::parse();
     if let Some(message) = usage_error(&cli.command) {
         Cli::command().error(ErrorKind::ArgumentConflict, message).exit();
@@ -184,11 +183,14 @@ pub fn main() -> ExitCode {
     }
 }
 
-/// 2 for adapter and device errors, 1 otherwise.
+/// Prints `scenario`'s warnings (allowed but unwise settings) on stderr.
+fn warn(scenario: &crate::scenario::Scenario) {
+    scenario.warnings().iter().for_each(|w| eprintln!("warning: {w}"));
+}
+
+/// 2 for backend errors (adapter, device, setup), 1 otherwise.
 fn exit_code(e: &anyhow::Error) -> ExitCode {
-    let device = e
-        .chain()
-        .any(|c| c.downcast_ref::<BackendError>().is_some_and(BackendError::is_device));
+    let device = e.chain().any(|c| c.downcast_ref::<BackendError>().is_some());
     if device {
         ExitCode::from(2)
     } else {
@@ -207,16 +209,6 @@ fn usage_error(command: &Command) -> Option<String> {
 fn parse_shard(text: &str) -> Result<Shard, String> {
     Shard::parse(text)
 }
-
-/// Most worker threads per available core (`--threads`): more threads than 8 per core only
-/// add stacks and scheduling (the instances are CPU-bound), and `--threads 100000` would
-/// start that many.
-pub const MAX_THREADS_PER_CORE: usize = 8;
-
-/// Most instances per chunk (`--chunk`): twice the GPU's default chunk (32 768), the largest
-/// a backend takes unasked; a chunk's inputs are held in memory at once (about 6 KB each
-/// with the baseline's 188 teeth, up to 0.4 MB with 1000-tooth gears).
-pub const MAX_CHUNK: usize = 65_536;
 
 /// `--threads N`: 1 ≤ N ≤ [`MAX_THREADS_PER_CORE`] × the available cores.
 fn parse_threads(text: &str) -> Result<usize, String> {

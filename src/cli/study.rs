@@ -17,6 +17,7 @@ pub fn study(
     backend: &dyn Backend,
 ) -> anyhow::Result<()> {
     let scenario = study_scenario(scenario, instances)?;
+    super::warn(&scenario);
     let mut bar = None;
     let report = run(&scenario, &StudyDir::new(out), opts, backend, &mut |p| {
         bar.get_or_insert_with(|| instances_bar(p.total, p.steps_per_instance))
@@ -25,7 +26,15 @@ pub fn study(
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    println!("wrote {} ({} instances)", report.part.display(), report.instances);
+    println!(
+        "wrote {} ({} instances: {})",
+        report.part.display(),
+        report.instances,
+        report.fates.text()
+    );
+    if let Some(w) = report.fates.invalid_warning() {
+        eprintln!("warning: {w}");
+    }
     if let Some(s) = &report.summaries {
         print_summaries(s);
     }

@@ -6,7 +6,7 @@ use crate::backends::cpu::CpuBackend;
 use crate::backends::{select, Backend, BackendChoice, BackendKind};
 use crate::integration::Precision;
 use crate::output::parquet::write_table;
-use crate::study::compare::{compare_backends, table, Line, ValidateError};
+use crate::study::compare::{compare_backends, report, table, ValidateError};
 use crate::study::execute::study_scenario;
 use crate::study::plan::StudyPlan;
 use std::path::Path;
@@ -44,7 +44,7 @@ pub fn validate_on(scenario: &Path, instances: u64, candidate: &dyn Backend, out
     };
     let v = match compare_backends(&plan, instances, &CpuBackend, candidate) {
         Ok(v) => v,
-        Err(ValidateError::Candidate(b)) if b.is_device() => return fail(&b, 2),
+        Err(ValidateError::Candidate(b)) => return fail(&b, 2),
         Err(e) => return fail(&e, 1),
     };
     let device: Vec<String> = candidate.provenance().into_iter().map(|(_, v)| v).collect();
@@ -54,7 +54,7 @@ pub fn validate_on(scenario: &Path, instances: u64, candidate: &dyn Backend, out
         candidate.name(),
         device.join(", ")
     );
-    print_lines(&v.lines);
+    println!("{}", report(&v.lines));
     if let Some(path) = out {
         if let Err(e) = write_table(path, table(&v.lines), &[], true) {
             return fail(&e, 1);
@@ -70,26 +70,4 @@ pub fn validate_on(scenario: &Path, instances: u64, candidate: &dyn Backend, out
 fn fail(e: &dyn std::fmt::Display, code: u8) -> ExitCode {
     eprintln!("error: {e}");
     ExitCode::from(code)
-}
-
-fn print_lines(lines: &[Line]) {
-    println!(
-        "{:<32} {:>9} {:>9} {:>8} {:>12} {:>11} {:>9} {:>7} {:>6} result",
-        "statistic", "tol_rel", "floor", "compared", "worst_abs", "worst_rel", "instance", "beyond", ">5x"
-    );
-    for l in lines {
-        println!(
-            "{:<32} {:>9.1e} {:>9.1e} {:>8} {:>12.4e} {:>11.3e} {:>9} {:>7} {:>6} {}",
-            l.statistic,
-            l.tol.rel,
-            l.tol.floor,
-            l.compared,
-            l.worst_abs,
-            l.worst_rel,
-            l.worst_instance.map_or("-".to_string(), |i| i.to_string()),
-            l.beyond,
-            l.beyond_5x,
-            if l.passed { "pass" } else { "FAIL" }
-        );
-    }
 }

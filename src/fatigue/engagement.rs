@@ -94,7 +94,7 @@ impl EngagementTracker {
         pair_force: &[T; MAX_PAIRS],
         mut ended: impl FnMut(Engagement),
     ) {
-        let shift = mesh.cycle - self.cycle;
+        let shift = mesh.cycle.wrapping_sub(self.cycle);
         let now = |j: i64| (0..MAX_PAIRS as i64).contains(&j) && mesh.in_zone >> j & 1 == 1;
         for jp in (0..MAX_PAIRS).filter(|&jp| self.in_zone >> jp & 1 == 1) {
             if !now(jp as i64 + shift) {

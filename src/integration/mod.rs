@@ -11,5 +11,5 @@ pub mod outcome;
 pub mod request;
 
 pub use inputs::InstanceInputs;
-pub use outcome::{Batch, Fate, InstanceResult, PooledSpectra, SeriesOutput};
-pub use request::{Integration, Precision, SeriesCase};
+pub use outcome::{diverges, Batch, Fate, InstanceResult, PooledSpectra, SeriesOutput};
+pub use request::{default_max_compression, Integration, Precision, SeriesCase, COMPRESSION_BOUND_FACTOR};

@@ -26,6 +26,18 @@ impl Precision {
     }
 }
 
+/// The divergence bound (m) when a scenario sets none (`run.max_compression_m`,
+/// `study.max_compression_m`): [`COMPRESSION_BOUND_FACTOR`] times the static compression of
+/// the nominal design `nominal` ([`Params::static_compression`]; baseline 50 × 23 µm ≈ 1.15 mm).
+/// Far beyond what a sound mesh sees (the dynamic factors stay under 3), it still stops an
+/// integration that runs away long before its numbers overflow.
+pub fn default_max_compression(nominal: &Params<f64>) -> f64 {
+    COMPRESSION_BOUND_FACTOR * nominal.static_compression()
+}
+
+/// The default divergence bound in static compressions (issue 10 item 5).
+pub const COMPRESSION_BOUND_FACTOR: f64 = 50.0;
+
 /// How every instance of a batch is integrated.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Integration {
@@ -34,7 +46,7 @@ pub struct Integration {
     pub start: Start,
     /// Statistics window; integration stops at its end.
     pub window: Window,
-    /// Divergence bound on every compression, m.
+    /// Divergence bound on every compression, m ([`super::diverges`]).
     pub max_compression: f64,
     /// Rainflow, tooth spectra and damage over the window, when the scenario asks.
     pub fatigue: Option<FatigueConfig>,
@@ -85,7 +97,7 @@ pub struct SeriesCase {
     pub record_every: Option<u64>,
     /// The statistics window.
     pub window: Window,
-    /// A compression magnitude beyond this (m) at a step end counts as divergence.
+    /// Divergence bound on every compression at a step end, m ([`super::diverges`]).
     pub max_compression: f64,
     /// Rainflow, tooth spectra and damage over their own window, when asked.
     pub fatigue: Option<(FatigueConfig, Window)>,

@@ -219,7 +219,10 @@ pub fn evaluate<T: Real>(
 ) -> MeshState<T> {
     let fl = pos.small.floor();
     let frac = pos.small - fl;
-    let cycle = pos.phi_int + fl.to_i64().expect("mesh position is finite");
+    // A non-finite or runaway state (a stage of a diverging step) has no meaningful cycle:
+    // it takes 0 and wraps instead of panicking, the step's state is non-finite or its
+    // compression beyond the bound, and the instance ends as diverged (issue 10 item 1).
+    let cycle = pos.phi_int.wrapping_add(fl.to_i64().unwrap_or(0));
     let two_pi = T::TAU();
     let zero = T::zero();
     let mut out = MeshState {
@@ -238,9 +241,9 @@ pub fn evaluate<T: Real>(
             break;
         }
         out.in_zone |= 1 << j;
-        let m = cycle - j as i64;
-        let t1 = (m + pos.offset1).rem_euclid(teeth1.len() as i64) as usize;
-        let t2 = (m + pos.offset2).rem_euclid(teeth2.len() as i64) as usize;
+        let m = cycle.wrapping_sub(j as i64);
+        let t1 = m.wrapping_add(pos.offset1).rem_euclid(teeth1.len() as i64) as usize;
+        let t2 = m.wrapping_add(pos.offset2).rem_euclid(teeth2.len() as i64) as usize;
         let (s, c) = (two_pi * xi).sin_cos();
         let e = teeth1[t1].at(s, c) + teeth2[t2].at(s, c);
         let kp = law.pair_stiffness(xi);

@@ -252,4 +252,11 @@ impl Params<f64> {
     pub fn static_mesh_force(&self) -> f64 {
         self.load_law.m0 / (self.ratios.ks * self.planets as f64 * self.geometry.rbs)
     }
+
+    /// Static compression `F0/k̄` of the softer mesh, m: the static mesh force over the
+    /// smaller mean mesh stiffness (baseline 23 µm: 55.4 kN over 2.4e9 N/m). The default divergence bound is
+    /// a multiple of it ([`crate::integration::default_max_compression`]).
+    pub fn static_compression(&self) -> f64 {
+        self.static_mesh_force() / self.sp.k_mean.f64().min(self.pr.k_mean.f64())
+    }
 }

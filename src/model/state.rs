@@ -89,7 +89,8 @@ impl<T: Real> State<T> {
     pub fn advance_phase(&mut self, delta: T) {
         let inc = (delta.f64() * TWO_64).round() as i64;
         let total = self.phi_frac as i128 + inc as i128;
-        self.phi_int += (total >> 64) as i64;
+        // Wrapping: a runaway phase (a diverging instance) must not panic (issue 10 item 1).
+        self.phi_int = self.phi_int.wrapping_add((total >> 64) as i64);
         self.phi_frac = total as u64;
         self.y[PHI] = T::of(self.phi_frac as f64 / TWO_64);
     }

@@ -203,6 +203,8 @@ pub enum Column {
     Bool(Vec<bool>),
     /// `utf8` string, non-nullable.
     Utf8(Vec<String>),
+    /// `utf8` string, nullable: `None` is a Parquet null.
+    OptUtf8(Vec<Option<String>>),
     /// `list<float64>`, non-nullable, with non-nullable items; a row may be an empty list. Used
     /// for per-tooth values: the list index is the tooth index.
     ListF64(Vec<Vec<f64>>),
@@ -218,6 +220,7 @@ impl Column {
             Column::OptI64(values) => values.len(),
             Column::Bool(values) => values.len(),
             Column::Utf8(values) => values.len(),
+            Column::OptUtf8(values) => values.len(),
             Column::ListF64(values) => values.len(),
         }
     }
@@ -232,6 +235,7 @@ impl Column {
             (Column::OptI64(a), Column::OptI64(b)) => a.extend(b),
             (Column::Bool(a), Column::Bool(b)) => a.extend(b),
             (Column::Utf8(a), Column::Utf8(b)) => a.extend(b),
+            (Column::OptUtf8(a), Column::OptUtf8(b)) => a.extend(b),
             (Column::ListF64(a), Column::ListF64(b)) => a.extend(b),
             _ => return None,
         }
@@ -251,6 +255,7 @@ impl Column {
             Column::OptI64(_) => (DataType::Int64, true),
             Column::Bool(_) => (DataType::Boolean, false),
             Column::Utf8(_) => (DataType::Utf8, false),
+            Column::OptUtf8(_) => (DataType::Utf8, true),
             Column::ListF64(_) => (DataType::List(Arc::new(list_item_field())), false),
         };
         Field::new(name, data_type, nullable)
@@ -266,6 +271,7 @@ impl Column {
             Column::OptI64(values) => Arc::new(Int64Array::from(values)),
             Column::Bool(values) => Arc::new(BooleanArray::from(values)),
             Column::Utf8(values) => Arc::new(StringArray::from_iter_values(values)),
+            Column::OptUtf8(values) => Arc::new(StringArray::from(values)),
             Column::ListF64(rows) => Arc::new(list_array(rows, name, path)?),
         };
         Ok(array)
@@ -520,7 +526,7 @@ pub fn refuse_any_existing(paths: &[&Path], force: bool) -> Result<(), OutputErr
 pub const SCHEMA_VERSION_KEY: &str = "drumdrive.schema_version";
 
 /// The current schema version (see `CHANGELOG.md`).
-pub const SCHEMA_VERSION: u32 = 2;
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// Snappy compression, `metadata` and the [`SCHEMA_VERSION_KEY`] as the footer's key-value
 /// metadata, and no row-group size
@@ -684,6 +690,16 @@ impl ReadTable {
             .iter()
             .flat_map(|array| array.as_string::<i32>().iter())
             .map(|value| value.unwrap_or_default().to_owned())
+            .collect())
+    }
+
+    /// The nullable `utf8` column `name`, nulls as `None`.
+    pub fn opt_utf8_column(&self, name: &str) -> Result<Vec<Option<String>>, OutputError> {
+        let arrays = self.arrays(name, "utf8", |t| *t == DataType::Utf8)?;
+        Ok(arrays
+            .iter()
+            .flat_map(|array| array.as_string::<i32>().iter())
+            .map(|value| value.map(str::to_owned))
             .collect())
     }
 

@@ -19,6 +19,22 @@ pub(super) fn check(d: &Design, run: &RunSection) -> Issues {
     out
 }
 
+/// The rules on the derived parameters that a drawn instance must pass: the RK4 stability
+/// limit (a missing steady state is the instance's fate `no_steady_state`, not a broken rule).
+pub(super) fn check_instance(d: &Design, run: &RunSection) -> Issues {
+    let mut out = Issues::default();
+    stable_step(&mut out, &Params::new(d, &ToothRecords::from_design(d), run.dt));
+    out
+}
+
+/// The recommended step of `d` (a fortieth of the shortest undamped period, MODEL.md §9), s,
+/// when `run.dt` is above it; `None` when `dt` is at or below it or the limits are not finite.
+pub(super) fn step_above_recommended(d: &Design, run: &RunSection) -> Option<f64> {
+    let p = Params::new(d, &ToothRecords::from_design(d), run.dt);
+    let limits = dt_limits(&p).checked().ok()?;
+    (run.dt > limits.recommended_s).then_some(limits.recommended_s)
+}
+
 /// MODEL.md §9: `dt` at most the largest stable RK4 step `2√2/ωmax` of the linearised
 /// mechanics at the stiffest mesh instant, which must be finite and > 0.
 fn stable_step(out: &mut Issues, p: &Params<f64>) {

@@ -28,6 +28,7 @@ pub use relations::{recorded_rows, GRID_TOLERANCE_STEPS, MAX_RECORDED_ROWS, MAX_
 pub use study_rules::{MAX_INCLUSIONS, MAX_INCLUSION_MEAN, MAX_INSTANCES};
 pub use values::{MAX_PICKS, MAX_POLE_PAIRS, MAX_TEETH};
 
+use crate::integration::default_max_compression;
 use crate::model::design::{Design, DrumDesign, ErrorsDesign, LoadDesign, MotorDesign, PlanetaryDesign, ShaftsDesign};
 use crate::model::initial::Start;
 use crate::model::params::Params;
@@ -58,6 +59,12 @@ pub struct RunSection {
     /// most [`MAX_RECORDED_ROWS`] rows ([`recorded_rows`]).
     #[serde(default = "default_record_every")]
     pub record_every: u64,
+    /// Divergence bound on every compression, m (the rule: [`crate::integration::diverges`]);
+    /// default [`crate::integration::default_max_compression`], 50× the static compression,
+    /// filled in when the scenario is read (so `Some` in every [`Scenario`]). Finite, in
+    /// [1e-7, 1] m (a tenth of a micrometre to a metre).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_compression_m: Option<f64>,
 }
 
 fn default_record_every() -> u64 {
@@ -151,10 +158,19 @@ impl Scenario {
                 return Err(ScenarioError::Invalid { origin, issues });
             }
         }
+        // The divergence bound's default depends on the design: resolved here, so that the
+        // resolved text (and every file's provenance) states the bound used.
+        let bound = default_max_compression(&Params::new(&design, &ToothRecords::from_design(&design), file.run.dt));
+        let mut run = file.run;
+        run.max_compression_m.get_or_insert(bound);
+        let mut study = file.study;
+        if let Some(s) = study.as_mut() {
+            s.max_compression_m.get_or_insert(bound);
+        }
         Ok(Scenario {
             design,
-            run: file.run,
-            study: file.study,
+            run,
+            study,
             fatigue: file.fatigue,
             text,
             origin,
@@ -226,6 +242,23 @@ impl Scenario {
         self.fatigue.as_ref()
     }
 
+    /// What is allowed but unwise, for stderr (issue 10 item 6): a `dt` above the
+    /// recommended step (a fortieth of the shortest undamped period, MODEL.md §9) but under
+    /// the stability limit, which the validation enforces.
+    pub fn warnings(&self) -> Vec<String> {
+        derived::step_above_recommended(&self.design, &self.run)
+            .map(|recommended| {
+                format!(
+                    "{}: run.dt = {} s is above the recommended step {recommended:.3e} s (a \
+                     fortieth of the shortest undamped period, MODEL.md §9): the peaks are \
+                     biased low by the step",
+                    self.origin, self.run.dt
+                )
+            })
+            .into_iter()
+            .collect()
+    }
+
     /// The derived parameters in f64, with the scenario's tooth records and step.
     pub fn params(&self) -> Params<f64> {
         Params::new(&self.design, &ToothRecords::from_design(&self.design), self.run.dt)
@@ -245,6 +278,25 @@ impl Scenario {
     pub fn origin(&self) -> &str {
         &self.origin
     }
+}
+
+/// Checks the design of one drawn study instance before it is integrated (issue 10 item 4):
+/// the same three stages as [`validate`] on `design` and `run`, without the study's own
+/// rules and without the loaded steady state (whose absence is the fate `no_steady_state`).
+/// The issues of the first failing stage are returned.
+pub fn validate_instance(design: &Design, run: &RunSection) -> Result<(), Issues> {
+    let stages: [&dyn Fn() -> Issues; 3] = [
+        &|| values::check(design, run, None),
+        &|| relations::check(design, run, None),
+        &|| derived::check_instance(design, run),
+    ];
+    for stage in stages {
+        let issues = stage();
+        if !issues.is_empty() {
+            return Err(issues);
+        }
+    }
+    Ok(())
 }
 
 /// Checks `design`, `run` and `study` against every rule, in three stages: each value on its

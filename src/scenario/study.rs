@@ -8,7 +8,8 @@
 //! design = "random"          # or "lhs"
 //! t_from = 0.1               # analysis window [t_from, t_to], s, both on the step grid
 //! t_to = 1.1                 # integration stops here; [run] t_end is not used
-//! max_compression_m = 1e-3   # divergence bound on every compression, m (default 1e-3)
+//! max_compression_m = 3e-3   # divergence bound on every compression, m (default 50× the
+//!                            # nominal static compression, `Params::static_compression`)
 //!
 //! [[study.threshold]]
 //! statistic = "peak_sp_force_n"
@@ -46,7 +47,11 @@ use std::collections::BTreeMap;
 /// A flag counts as 1 when true and 0 when false, so `op = ">"` with `value = 0.5` is "is
 /// true" and `op = "<"` with `value = 0.5` "is false"; a flag's threshold value must lie
 /// strictly between 0 and 1.
-pub const THRESHOLD_FLAGS: [&str; 3] = ["stalled", "diverged", "no_steady_state"];
+pub const THRESHOLD_FLAGS: [&str; 5] = ["stalled", "diverged", "no_steady_state", "invalid", "outside_table"];
+
+/// The flags of instances without window statistics ([`crate::integration::Fate::has_statistics`]):
+/// `p_conservative` counts them as exceeding every other threshold.
+pub const FAILURE_FLAGS: [&str; 4] = ["diverged", "no_steady_state", "invalid", "outside_table"];
 
 /// Lowest and highest ISO 1328-1:2013 flank tolerance classes.
 pub const ISO_GRADES: std::ops::RangeInclusive<u32> = 1..=11;
@@ -178,9 +183,11 @@ pub struct StudySection {
     pub t_from: f64,
     /// End of the analysis window, s (on the step grid); integration stops there.
     pub t_to: f64,
-    /// Largest line-of-action compression magnitude before an instance counts as diverged, m.
-    #[serde(default = "default_max_compression")]
-    pub max_compression_m: f64,
+    /// Divergence bound on every compression, m (the rule: [`crate::integration::diverges`]);
+    /// default [`crate::integration::default_max_compression`] of the nominal design, 50× its
+    /// static compression, filled in when the scenario is read. Finite, in [1e-7, 1] m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_compression_m: Option<f64>,
     /// Exceedance thresholds.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub threshold: Vec<Threshold>,
@@ -201,10 +208,6 @@ impl StudySection {
         let step = |t: f64| (t / dt).round() as i64;
         Window::new(step(self.t_from), step(self.t_to), dt)
     }
-}
-
-fn default_max_compression() -> f64 {
-    1e-3
 }
 
 impl DistSpec {

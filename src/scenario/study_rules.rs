@@ -2,7 +2,7 @@
 //! its relations with the design and the step grid in stage 2. Each issue names the field
 //! (`study.tolerances."motor.u"`, `study.inclusions.width`, …), its value and what is allowed.
 
-use super::issues::{real, toml_repr, Issues};
+use super::issues::{physical, real, toml_repr, Issues};
 use super::relations::grid_steps;
 use super::study::{DistSpec, StudyErrors, StudyInclusions, StudySection, Threshold, ISO_GRADES, THRESHOLD_FLAGS};
 use super::RunSection;
@@ -37,7 +37,9 @@ pub(super) fn values(out: &mut Issues, s: &StudySection) {
     }
     out.non_negative("study.t_from", s.t_from);
     out.positive("study.t_to", s.t_to);
-    out.positive("study.max_compression_m", s.max_compression_m);
+    if let Some(m) = s.max_compression_m {
+        out.positive_in("study.max_compression_m", m, physical(1e-7, 1.0, "m"));
+    }
     for (k, t) in s.threshold.iter().enumerate() {
         threshold(out, &format!("study.threshold[{k}]"), t);
     }

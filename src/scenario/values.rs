@@ -208,4 +208,7 @@ fn run_section(out: &mut Issues, r: &RunSection) {
     out.positive("run.t_end", r.t_end);
     out.positive("run.dt", r.dt);
     out.at_least("run.record_every", r.record_every, 1);
+    if let Some(m) = r.max_compression_m {
+        out.positive_in("run.max_compression_m", m, physical(1e-7, 1.0, "m"));
+    }
 }

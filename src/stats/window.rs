@@ -144,7 +144,7 @@ impl SeparationTracker {
     pub fn update<T: Copy>(&mut self, now: &MeshState<T>) -> u32 {
         let mut events = 0;
         if let Some(prev) = self.last {
-            let shift = now.cycle - prev.cycle;
+            let shift = now.cycle.wrapping_sub(prev.cycle);
             for j in 0..8i64 {
                 let in_zone = now.in_zone >> j & 1 == 1;
                 let contact = now.contact >> j & 1 == 1;

@@ -12,6 +12,7 @@
 //! 1 % force difference moves contact damage by 13 %), and every rainflow and engagement
 //! signal's total cycles, summed over the instances, agree within 2 %.
 
+use super::engine::integrate_checked;
 use super::plan::StudyPlan;
 use super::rows::TOOTH_DAMAGE_NAMES;
 use crate::backends::{Backend, BackendError};
@@ -114,14 +115,13 @@ impl Pair<'_> {
     /// Compared on flags only: a stall or divergence on either side, or the CPU within 2 % of
     /// breakdown.
     fn flags_only(&self) -> bool {
-        let irregular =
-            |r: &InstanceResult| r.fate != Fate::Completed || r.stats.is_some_and(|s| s.stall_step.is_some());
+        let irregular = |r: &InstanceResult| r.fate != Fate::Completed || r.stall_step().is_some();
         irregular(self.cpu) || irregular(self.gpu) || self.cpu_max_slip.is_some_and(|s| s >= 0.98 * self.breakdown_slip)
     }
 
     /// Fate and stall flag agree.
     fn flags_agree(&self) -> bool {
-        let stalled = |r: &InstanceResult| r.stats.is_some_and(|s| s.stall_step.is_some());
+        let stalled = |r: &InstanceResult| r.stall_step().is_some();
         self.cpu.fate_kind() == self.gpu.fate_kind() && stalled(self.cpu) == stalled(self.gpu)
     }
 }
@@ -163,7 +163,7 @@ pub fn compare(pairs: &[Pair], checks: &[Check]) -> Vec<Line> {
 }
 
 fn line(pairs: &[Pair], check: &Check) -> Line {
-    let get = |r: &InstanceResult| r.stats.and_then(|s| (check.get)(&s));
+    let get = |r: &InstanceResult| r.window_stats().and_then(|s| (check.get)(s));
     let mut l = value_line(pairs, check.name, check.tol, &get);
     l.passed = l.beyond_5x == 0 && l.passed;
     l
@@ -363,7 +363,7 @@ pub fn compare_backends(
             spectra: Vec::new(),
         };
         for chunk in inputs.chunks(backend.max_batch().clamp(1, inputs.len().max(1))) {
-            let b = backend.integrate_batch(chunk, &how)?;
+            let b = integrate_checked(plan, backend, chunk, &how)?;
             all.results.extend(b.results);
             all.spectra.extend(b.spectra);
         }
@@ -376,8 +376,13 @@ pub fn compare_backends(
         .iter()
         .zip(cpu.results.iter().zip(&gpu.results))
         .map(|(input, (c, g))| {
-            let p = how.params(input);
-            let omega_s = p.motor.circuit.omega_s;
+            // An invalid design (not integrated by either) may have no parameters.
+            let (omega_s, sk) = if c.fate == Fate::Invalid {
+                (f64::NAN, f64::NAN)
+            } else {
+                let p = how.params(input);
+                (p.motor.circuit.omega_s, p.motor.sk)
+            };
             Pair {
                 instance: input.instance,
                 cpu: c,
@@ -386,7 +391,7 @@ pub fn compare_backends(
                     .stats
                     .and_then(|s| s.min_motor_speed)
                     .map(|m| (omega_s - m.value) / omega_s),
-                breakdown_slip: p.motor.sk,
+                breakdown_slip: sk,
             }
         })
         .collect();
@@ -400,4 +405,29 @@ pub fn compare_backends(
         lines.extend(fatigue_lines(&pairs, &cpu_totals, &gpu_totals));
     }
     Ok(Validation { instances, lines })
+}
+
+/// The comparison table of `validate`: one line per statistic with its tolerance, the
+/// instances compared, the worst difference and the verdict.
+pub fn report(lines: &[Line]) -> String {
+    let mut out = vec![format!(
+        "{:<32} {:>9} {:>9} {:>8} {:>12} {:>11} {:>9} {:>7} {:>6} result",
+        "statistic", "tol_rel", "floor", "compared", "worst_abs", "worst_rel", "instance", "beyond", ">5x"
+    )];
+    for l in lines {
+        out.push(format!(
+            "{:<32} {:>9.1e} {:>9.1e} {:>8} {:>12.4e} {:>11.3e} {:>9} {:>7} {:>6} {}",
+            l.statistic,
+            l.tol.rel,
+            l.tol.floor,
+            l.compared,
+            l.worst_abs,
+            l.worst_rel,
+            l.worst_instance.map_or("-".to_string(), |i| i.to_string()),
+            l.beyond,
+            l.beyond_5x,
+            if l.passed { "pass" } else { "FAIL" }
+        ));
+    }
+    out.join("\n")
 }

@@ -17,7 +17,7 @@
 
 use super::parts::{describe, Part, Parts};
 use super::shard::Shard;
-use super::summary::{exceedance_table, fatigue_statistics, summary_table, Rows};
+use super::summary::{exceedance_table, fate_metadata, fatigue_statistics, summary_table, Rows};
 use crate::output::files::{commit, unstaged, OutputDir, Staged};
 use crate::output::parquet::{column_names, read_table, stage_table, OutputError};
 use crate::output::spectra_table::SpectraTotals;
@@ -204,9 +204,9 @@ impl StudyDir {
     }
 
     /// `DIR/summary.parquet` and `DIR/exceedance.parquet` from `parts` (read wherever they
-    /// are, under their temporary names too), staged with the metadata `meta`. With fatigue,
-    /// the damages and lives join the summary, and `target_life_h` adds `life < target`
-    /// thresholds ([`thresholds`]).
+    /// are, under their temporary names too), staged with the metadata `meta` and the fate
+    /// counts ([`fate_metadata`]). With fatigue, the damages and lives join the summary, and
+    /// `target_life_h` adds `life < target` thresholds ([`thresholds`]).
     pub fn stage_summaries(
         &self,
         parts: &[PathBuf],
@@ -216,11 +216,13 @@ impl StudyDir {
         let rows = Rows::open(parts)?;
         let columns = column_names(&parts[0])?;
         let extra = fatigue_statistics(&columns.iter().map(|s| s.as_str()).collect::<Vec<_>>());
-        let summary = stage_table(&self.summary(), summary_table(&rows, &extra)?, meta, true)?;
+        let mut meta = meta.to_vec();
+        meta.extend(fate_metadata(parts)?);
+        let summary = stage_table(&self.summary(), summary_table(&rows, &extra)?, &meta, true)?;
         let exceedance = stage_table(
             &self.exceedance(),
             exceedance_table(&rows, &thresholds(scenario, &extra))?,
-            meta,
+            &meta,
             true,
         )?;
         Ok(vec![summary, exceedance])

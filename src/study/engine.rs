@@ -8,11 +8,12 @@
 //! any thread count, chunk size or shard split. Rows leave in increasing instance order
 //! because a chunk is complete before it is written; memory is bounded by one row group.
 
+use super::fates::FateCounts;
 use super::plan::{PlanError, StudyPlan};
 use super::rows::{table, Row};
 use super::shard::Shard;
 use crate::backends::{Backend, BackendError};
-use crate::integration::Integration;
+use crate::integration::{Batch, InstanceInputs, InstanceResult, Integration};
 use crate::output::parquet::Table;
 use crate::output::spectra_table::SpectraTotals;
 use rayon::prelude::*;
@@ -45,11 +46,58 @@ pub struct Execution {
     pub shard: Shard,
 }
 
-/// Integrates this shard's instances of `plan` on `backend`, calling `sink` with tables of
-/// whole chunks (at least [`ROW_GROUP_ROWS`] rows but the last) in instance order and
-/// `progress` with the instances done. With fatigue, returns the spectra summed over this
-/// shard's completed instances (each chunk's records or, on the GPU, its device sums are
-/// added, then dropped). Memory stays
+/// What a shard's integration found besides its rows.
+#[derive(Debug, Clone)]
+pub struct Tally {
+    /// With fatigue, the spectra summed over the shard's completed and stalled instances.
+    pub spectra: Option<SpectraTotals>,
+    /// How the shard's instances ended.
+    pub fates: FateCounts,
+}
+
+/// Integrates `inputs` on `backend` after checking each drawn design
+/// ([`StudyPlan::invalid_reason`], on the current rayon pool): the valid ones in one batch,
+/// the invalid ones not at all ([`InstanceResult::invalid`]). Results in input order.
+pub fn integrate_checked(
+    plan: &StudyPlan,
+    backend: &dyn Backend,
+    inputs: &[InstanceInputs],
+    how: &Integration,
+) -> Result<Batch, BackendError> {
+    let reasons: Vec<Option<String>> = inputs.par_iter().map(|i| plan.invalid_reason(i)).collect();
+    if reasons.iter().all(Option::is_none) {
+        return backend.integrate_batch(inputs, how);
+    }
+    let valid: Vec<InstanceInputs> = inputs
+        .iter()
+        .zip(&reasons)
+        .filter(|(_, r)| r.is_none())
+        .map(|(i, _)| i.clone())
+        .collect();
+    let mut batch = if valid.is_empty() {
+        Batch {
+            results: Vec::new(),
+            spectra: Vec::new(),
+        }
+    } else {
+        backend.integrate_batch(&valid, how)?
+    };
+    let mut integrated = std::mem::take(&mut batch.results).into_iter();
+    batch.results = reasons
+        .into_iter()
+        .map(|r| match r {
+            Some(rule) => InstanceResult::invalid(how, rule),
+            None => integrated.next().expect("one result per valid input"),
+        })
+        .collect();
+    Ok(batch)
+}
+
+/// Integrates this shard's instances of `plan` on `backend` ([`integrate_checked`]), calling
+/// `sink` with tables of whole chunks (at least [`ROW_GROUP_ROWS`] rows but the last) in
+/// instance order and `progress` with the instances done. Returns the fate counts and, with
+/// fatigue, the spectra summed over this shard's completed and stalled instances (each
+/// chunk's records or, on the GPU, its device sums are added, then dropped). Memory stays
 /// one row group of rows plus one chunk of instances.
 pub fn run_study(
     plan: &StudyPlan,
@@ -58,7 +106,7 @@ pub fn run_study(
     backend: &dyn Backend,
     sink: &mut dyn FnMut(Table) -> Result<(), StudyError>,
     progress: &mut dyn FnMut(u64),
-) -> Result<Option<SpectraTotals>, StudyError> {
+) -> Result<Tally, StudyError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(exec.threads)
         .build()
@@ -70,15 +118,17 @@ pub fn run_study(
     let mut done = 0;
     let window_s = how.window.seconds(how.dt);
     let mut spectra = how.fatigue.map(|c| SpectraTotals::new(c, window_s, false));
+    let mut fates = FateCounts::default();
     let chunk_size = exec.chunk.clamp(1, backend.max_batch());
     let mut pending: Option<Table> = None;
     while indices.peek().is_some() {
         let chunk: Vec<u64> = indices.by_ref().take(chunk_size).collect();
         let inputs = pool.install(|| chunk.par_iter().map(|&i| plan.inputs(i)).collect::<Result<Vec<_>, _>>())?;
-        let batch = pool.install(|| backend.integrate_batch(&inputs, how))?;
+        let batch = pool.install(|| integrate_checked(plan, backend, &inputs, how))?;
         if let Some(totals) = spectra.as_mut() {
             batch.add_spectra_to(totals);
         }
+        batch.results.iter().for_each(|r| fates.add(r));
         let rows: Vec<Row> = inputs
             .into_iter()
             .zip(batch.results)
@@ -98,5 +148,5 @@ pub fn run_study(
     if let Some(p) = pending {
         sink(p)?;
     }
-    Ok(spectra)
+    Ok(Tally { spectra, fates })
 }

@@ -6,6 +6,7 @@
 
 use super::directory::{unmixed_summary_metadata, DirError, StudyDir, Summaries};
 use super::engine::{run_study, Execution, StudyError};
+use super::fates::FateCounts;
 use super::plan::StudyPlan;
 use super::shard::Shard;
 use crate::backends::Backend;
@@ -50,7 +51,19 @@ pub struct StudyReport {
     pub spectra: Option<PathBuf>,
     /// The summaries of an unsharded study.
     pub summaries: Option<Summaries>,
+    /// How the part's instances ended.
+    pub fates: FateCounts,
 }
+
+/// Most worker threads per available core (`--threads`): more threads than 8 per core only
+/// add stacks and scheduling (the instances are CPU-bound), and `--threads 100000` would
+/// start that many.
+pub const MAX_THREADS_PER_CORE: usize = 8;
+
+/// Most instances per chunk (`--chunk`): twice the GPU's default chunk (32 768), the largest
+/// a backend takes unasked; a chunk's inputs are held in memory at once (about 6 KB each
+/// with the baseline's 188 teeth, up to 0.4 MB with 1000-tooth gears).
+pub const MAX_CHUNK: usize = 65_536;
 
 /// Why a study failed.
 #[derive(Debug, thiserror::Error)]
@@ -129,7 +142,7 @@ pub fn run(
     let mut writer = TableWriter::create(&part, &prov.metadata(&opts.shard.text()), opts.force)?;
     let total = opts.shard.instances(plan.instances()).count() as u64;
     let steps_per_instance = how.window.n_to as u64;
-    let spectra = run_study(
+    let tally = run_study(
         &plan,
         &how,
         &exec,
@@ -143,6 +156,7 @@ pub fn run(
             })
         },
     )?;
+    let spectra = tally.spectra;
     let mut staged = vec![writer.close()?];
     let mut spectra_dir = None;
     if let Some(totals) = &spectra {
@@ -176,5 +190,6 @@ pub fn run(
         instances: total,
         spectra: spectra.map(|_| dir.spectra_part(opts.shard)),
         summaries,
+        fates: tally.fates,
     })
 }

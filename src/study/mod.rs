@@ -4,6 +4,7 @@ pub mod compare;
 pub mod directory;
 pub mod engine;
 pub mod execute;
+pub mod fates;
 pub mod parts;
 pub mod plan;
 pub mod rows;

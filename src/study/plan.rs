@@ -40,7 +40,7 @@ use crate::model::teeth::{PlanetToothRecord, ToothRecord, ToothRecords};
 use crate::sampling::lhs::latin_uniform;
 use crate::sampling::{poisson, Distribution, Stream};
 use crate::scenario::study::{DistSpec, SamplingDesign, StudyErrors, StudyInclusions, StudySection};
-use crate::scenario::Scenario;
+use crate::scenario::{validate_instance, RunSection, Scenario};
 
 use std::f64::consts::{PI, SQRT_2};
 
@@ -82,6 +82,7 @@ pub struct StudyPlan {
     seed: u64,
     design_kind: SamplingDesign,
     nominal: Design,
+    run: RunSection,
     integration: Integration,
     tolerances: Vec<Tolerance>,
     columns: Vec<String>,
@@ -111,6 +112,7 @@ impl StudyPlan {
             teeth: study.errors.as_ref().map(|e| ToothDraws::new(study.seed, &nominal, e)),
             inclusions: study.inclusions.as_ref().map(|inc| InclusionDraws::new(study, inc)),
             integration: integration(scenario, study),
+            run: scenario.run().clone(),
             nominal,
         };
         if let Some(inc) = &plan.inclusions {
@@ -183,6 +185,15 @@ impl StudyPlan {
         })
     }
 
+    /// Why the drawn design of `inputs` cannot be integrated: the rules it breaks
+    /// ([`validate_instance`]: physical ranges, contact ratios, the RK4 step limit, …) as
+    /// `field = value: rule`, joined by `; `; `None` for a valid design (issue 10 item 4).
+    pub fn invalid_reason(&self, inputs: &InstanceInputs) -> Option<String> {
+        let issues = validate_instance(&inputs.design, &self.run).err()?;
+        let rules: Vec<String> = issues.0.iter().map(|i| i.to_string()).collect();
+        Some(rules.join("; "))
+    }
+
     /// The uniform behind toleranced parameter `t` of instance `i`.
     fn uniform(&self, t: &Tolerance, i: u64) -> f64 {
         match self.design_kind {
@@ -199,7 +210,9 @@ fn integration(scenario: &Scenario, study: &StudySection) -> Integration {
         dt,
         start: scenario.run().start,
         window: study.window(dt),
-        max_compression: study.max_compression_m,
+        max_compression: study
+            .max_compression_m
+            .expect("the bound is resolved when the scenario is read"),
         fatigue: scenario
             .fatigue()
             .map(|f| f.config().expect("validated with the scenario")),

@@ -99,21 +99,33 @@ fn push_inclusions(t: &mut Table, rows: &[Row]) {
     );
 }
 
-/// A statistic of completed instances, null otherwise.
+/// A window statistic of completed and stalled instances, null otherwise.
 fn stat(rows: &[Row], f: impl Fn(&StatRecord, &InstanceResult) -> Option<f64>) -> Column {
     Column::OptF64(
         rows.iter()
-            .map(|r| r.result.stats.as_ref().and_then(|s| f(s, &r.result)))
+            .map(|r| r.result.window_stats().and_then(|s| f(s, &r.result)))
             .collect(),
     )
 }
 
 fn stat_i64(rows: &[Row], f: impl Fn(&StatRecord) -> Option<i64>) -> Column {
-    Column::OptI64(rows.iter().map(|r| r.result.stats.as_ref().and_then(&f)).collect())
+    Column::OptI64(rows.iter().map(|r| r.result.window_stats().and_then(&f)).collect())
+}
+
+/// A count every integrated instance keeps up to where it ended (a diverged one too, issue
+/// 10 item 5); null for instances not integrated.
+fn flag_count(rows: &[Row], f: impl Fn(&StatRecord) -> u64) -> Column {
+    Column::OptI64(
+        rows.iter()
+            .map(|r| r.result.stats.as_ref().map(|s| f(s) as i64))
+            .collect(),
+    )
 }
 
 /// The statistics of the issue (item 6) plus flags. Times are absolute, s; a peak's time is
-/// the first step reaching it; planets are numbered 1…N.
+/// the first step reaching it; planets are numbered 1…N. Peaks, minima, drops and recovery
+/// are those of completed and stalled instances (a stalled one's up to its stall); the
+/// separations and the stall are kept by every integrated instance.
 fn push_statistics(t: &mut Table, rows: &[Row]) {
     let dt = |r: &InstanceResult| r.dt;
     let time = |e: Option<Extreme>, r: &InstanceResult| e.map(|e| e.step as f64 * dt(r));
@@ -150,7 +162,7 @@ fn push_statistics(t: &mut Table, rows: &[Row]) {
         "motor_recovery_censored",
         Column::Bool(
             rows.iter()
-                .map(|r| r.result.stats.as_ref().is_some_and(|s| s.recovery_censored))
+                .map(|r| r.result.window_stats().is_some_and(|s| s.recovery_censored))
                 .collect(),
         ),
     );
@@ -161,19 +173,19 @@ fn push_statistics(t: &mut Table, rows: &[Row]) {
         stat(rows, |s, _| value(s.peak_current_amp)),
     );
     t.push("peak_isd_a", stat(rows, |s, _| value(s.peak_isd)));
-    t.push("separations_sp", stat_i64(rows, |s| Some(s.separations_sp as i64)));
-    t.push("separations_pr", stat_i64(rows, |s| Some(s.separations_pr as i64)));
+    t.push("separations_sp", flag_count(rows, |s| s.separations_sp));
+    t.push("separations_pr", flag_count(rows, |s| s.separations_pr));
     t.push(
         "stalled",
-        Column::Bool(
-            rows.iter()
-                .map(|r| r.result.stats.as_ref().is_some_and(|s| s.stall_step.is_some()))
-                .collect(),
-        ),
+        Column::Bool(rows.iter().map(|r| r.result.stall_step().is_some()).collect()),
     );
     t.push(
         "stall_time_s",
-        stat(rows, |s, r| s.stall_step.map(|k| k as f64 * dt(r))),
+        Column::OptF64(
+            rows.iter()
+                .map(|r| r.result.stall_step().map(|k| k as f64 * r.result.dt))
+                .collect(),
+        ),
     );
     let diverged: Vec<Option<i64>> = rows
         .iter()
@@ -197,6 +209,40 @@ fn push_statistics(t: &mut Table, rows: &[Row]) {
         "no_steady_state",
         Column::Bool(rows.iter().map(|r| r.result.fate == Fate::NoSteadyState).collect()),
     );
+    push_fates(t, rows);
+}
+
+/// `fate` (one of [`Fate::NAMES`]), `invalid` and `invalid_reason` (the broken rule, issue 10
+/// item 4), `outside_table` and `outside_table_time_s` (a table motor that left its table).
+fn push_fates(t: &mut Table, rows: &[Row]) {
+    t.push(
+        "fate",
+        Column::Utf8(rows.iter().map(|r| r.result.fate.name().to_string()).collect()),
+    );
+    t.push(
+        "invalid",
+        Column::Bool(rows.iter().map(|r| r.result.fate == Fate::Invalid).collect()),
+    );
+    t.push(
+        "invalid_reason",
+        Column::OptUtf8(
+            rows.iter()
+                .map(|r| r.result.reason.clone().filter(|_| r.result.fate == Fate::Invalid))
+                .collect(),
+        ),
+    );
+    let outside: Vec<Option<f64>> = rows
+        .iter()
+        .map(|r| match r.result.fate {
+            Fate::OutsideTable { step } => Some(step as f64 * r.result.dt),
+            _ => None,
+        })
+        .collect();
+    t.push(
+        "outside_table",
+        Column::Bool(outside.iter().map(Option::is_some).collect()),
+    );
+    t.push("outside_table_time_s", Column::OptF64(outside));
 }
 
 /// `clamped_<signal>` per rainflow signal and tooth group; with tooth damage

@@ -3,8 +3,9 @@
 //! Parts are put in instance order first, so a sharded study summarises bit-equal to an
 //! unsharded one.
 
+use crate::integration::Fate;
 use crate::output::parquet::{read_column, Column, OutputError, Table};
-use crate::scenario::study::{Threshold, ThresholdOp};
+use crate::scenario::study::{Threshold, ThresholdOp, FAILURE_FLAGS};
 use crate::stats::binomial::{clopper_pearson, quantile_interval};
 use crate::stats::quantile::quantile_sorted;
 use crate::stats::sample::Summary;
@@ -173,6 +174,24 @@ pub fn summary_table(rows: &Rows, extra: &[String]) -> Result<Table, OutputError
     Ok(t)
 }
 
+/// `drumdrive.fate.<name>` = how many instances of `parts` ended in each fate of
+/// [`Fate::NAMES`] (zeros too), from their `fate` column: the summary set's metadata.
+pub fn fate_metadata(parts: &[PathBuf]) -> Result<Vec<(String, String)>, OutputError> {
+    let mut counts = [0u64; Fate::NAMES.len()];
+    for p in parts {
+        for fate in read_column(p, "fate")?.utf8_column("fate")? {
+            if let Some(k) = Fate::NAMES.iter().position(|n| *n == fate) {
+                counts[k] += 1;
+            }
+        }
+    }
+    Ok(Fate::NAMES
+        .iter()
+        .zip(counts)
+        .map(|(name, c)| (format!("drumdrive.fate.{name}"), c.to_string()))
+        .collect())
+}
+
 /// Whether `x` passes `threshold`.
 fn exceeds(x: f64, threshold: &Threshold) -> bool {
     match threshold.op {
@@ -184,20 +203,20 @@ fn exceeds(x: f64, threshold: &Threshold) -> bool {
 /// `exceedance.parquet`: per threshold `statistic, op, value, k, n, p, cp_lo95, cp_hi95,
 /// p_conservative`. `n` counts the instances with a value (completed ones), `k` those beyond
 /// the threshold, `p = k/n` with its Clopper–Pearson interval; the conservative estimate
-/// counts diverged and no-steady-state instances as exceeding: `(k + b)/(n + b)`.
+/// counts the instances without window statistics (diverged, no steady state, invalid,
+/// outside the table: [`FAILURE_FLAGS`]) as exceeding: `(k + b)/(n + b)`.
 pub fn exceedance_table(rows: &Rows, thresholds: &[Threshold]) -> Result<Table, OutputError> {
-    let diverged = rows.column("diverged")?;
-    let no_steady = rows.column("no_steady_state")?;
-    let failed: Vec<bool> = diverged
-        .iter()
-        .zip(&no_steady)
-        .map(|(d, s)| *d == Some(1.0) || *s == Some(1.0))
-        .collect();
+    let mut failed = vec![false; rows.len()];
+    for flag in FAILURE_FLAGS {
+        for (f, v) in failed.iter_mut().zip(rows.column(flag)?) {
+            *f |= v == Some(1.0);
+        }
+    }
     let bad = failed.iter().filter(|&&f| f).count() as u64;
     let mut t = ThresholdColumns::default();
     for th in thresholds {
         let values = rows.column(&th.statistic)?;
-        let flag_of_failure = th.statistic == "diverged" || th.statistic == "no_steady_state";
+        let flag_of_failure = FAILURE_FLAGS.contains(&th.statistic.as_str());
         let counted: Vec<f64> = values
             .iter()
             .zip(&failed)

@@ -44,15 +44,8 @@ impl Backend for CpuBackend {
     fn integrate_batch(&self, inputs: &[InstanceInputs], how: &Integration) -> Result<Batch, BackendError> {
         let results = inputs
             .par_iter()
-            .map(|x| {
-                run::integrate_instance::<f64>(x, how, None)
-                    .map(|(r, _)| r)
-                    .map_err(|source| BackendError::Instance {
-                        instance: x.instance,
-                        source,
-                    })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+            .map(|x| run::integrate_instance::<f64>(x, how, None).0)
+            .collect();
         Ok(Batch {
             results,
             spectra: Vec::new(),
@@ -60,6 +53,6 @@ impl Backend for CpuBackend {
     }
 
     fn integrate_series(&self, case: &SeriesCase, progress: &mut dyn FnMut(u64)) -> Result<SeriesOutput, BackendError> {
-        Ok(run::integrate_series::<f64>(case, progress)?)
+        Ok(run::integrate_series::<f64>(case, progress))
     }
 }

@@ -9,7 +9,7 @@ use super::layout::*;
 use super::pack::{pack, stat_record, Packed};
 use super::runner::{fate, to_u32, GpuStudyRunner};
 use crate::fatigue::flanks::StageTeeth;
-use crate::integration::{Batch, Fate, InstanceInputs, InstanceResult, Integration, PooledSpectra, Precision};
+use crate::integration::{Batch, InstanceInputs, InstanceResult, Integration, PooledSpectra, Precision};
 use crate::model::params::Params;
 use crate::stats::window::Window as CpuWindow;
 
@@ -59,8 +59,8 @@ struct Executed<R: GpuReal> {
 impl GpuStudyRunner {
     /// Integrates `inputs` (any instances of a study, in order) as `how` says; results in the
     /// same order. An instance without the loaded steady state it needs gets
-    /// [`Fate::NoSteadyState`] without running. With fatigue, the records carry no spectra of
-    /// their own: [`Batch::spectra`] holds each device group's sums.
+    /// [`crate::integration::Fate::NoSteadyState`] without running. With fatigue, the records
+    /// carry no spectra of their own: [`Batch::spectra`] holds each device group's sums.
     pub fn run_chunk(&self, inputs: &[InstanceInputs], how: &Integration) -> Result<Batch, GpuError> {
         match self.precision {
             Precision::F32 => self.run_chunk_in::<f32>(inputs, how),
@@ -151,15 +151,16 @@ impl GpuStudyRunner {
         let mut completed = Vec::new();
         for (k, (m, st)) in group.members.iter().zip(&run.states).enumerate() {
             let fate = fate(st, n_to, inputs[m.index].instance)?;
-            if fate == Fate::Completed {
+            if fate.has_statistics() {
                 completed.push(k);
             }
             results[m.index] = Some(InstanceResult {
                 fate,
-                stats: (fate == Fate::Completed).then(|| stat_record(&run.accumulators[k], &m.packed.params.reference)),
+                stats: Some(stat_record(&run.accumulators[k], &m.packed.params.reference)),
                 static_force: m.static_force,
                 dt: how.dt,
                 fatigue: None,
+                reason: None,
             });
         }
         if let (Some(f), false) = (&fatigue, completed.is_empty()) {
@@ -167,10 +168,11 @@ impl GpuStudyRunner {
                 let survivors: Vec<&Packed<R>> = completed.iter().map(|&k| packed[k]).collect();
                 let rerun = self.execute(&packed, &survivors, &how.window, Some(f))?;
                 for (&k, st) in completed.iter().zip(&rerun.states) {
-                    let instance = inputs[group.members[k].index].instance;
-                    if fate(st, n_to, instance)? != Fate::Completed {
+                    let m = &group.members[k];
+                    let (instance, before) = (inputs[m.index].instance, results[m.index].as_ref().map(|r| r.fate));
+                    if Some(fate(st, n_to, instance)?) != before {
                         return Err(GpuError::Validation(format!(
-                            "instance {instance} completed in its chunk but not on the rerun without the diverged"
+                            "instance {instance} ended differently on the rerun without the diverged"
                         )));
                     }
                 }

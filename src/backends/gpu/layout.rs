@@ -267,6 +267,8 @@ pub const DIVERGED: u32 = 1;
 /// `InstanceState::status` after a dispatch that ended before the steps it was asked for:
 /// the step guard fails the run.
 pub const SHORT: u32 = 2;
+/// `InstanceState::status` after a stall at state `n` inside the window (issue 10 item 6).
+pub const STALLED: u32 = 3;
 
 gpu_struct! {
     /// `shaders/model/state.wgsl`: one instance's integration state between dispatches; `y` in the

@@ -159,6 +159,7 @@ pub(super) fn to_u32<T: TryInto<u32> + Copy + std::fmt::Display>(v: T, what: &st
 pub(super) fn fate<R: GpuReal>(st: &InstanceState<R>, n_to: u32, instance: u64) -> Result<Fate, GpuError> {
     match st.status {
         DIVERGED if st.n <= n_to => Ok(Fate::Diverged { step: st.n as i64 }),
+        STALLED if st.n <= n_to => Ok(Fate::Stalled { step: st.n as i64 }),
         RUNNING if st.n == n_to => Ok(Fate::Completed),
         SHORT => Err(GpuError::StepGuard {
             instance,

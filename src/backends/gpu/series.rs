@@ -8,7 +8,7 @@ use super::layout::*;
 use super::pack::{pack, stat_record};
 use super::runner::{fate, to_u32, GpuStudyRunner};
 use crate::fatigue::flanks::StageTeeth;
-use crate::integration::{Fate, Precision, SeriesCase, SeriesOutput};
+use crate::integration::{Precision, SeriesCase, SeriesOutput};
 use crate::model::observe::{Currents, Observation};
 use crate::model::params::Params;
 use crate::model::planetary::MAX_PLANETS;
@@ -86,7 +86,7 @@ impl GpuStudyRunner {
         let fate = fate(&state, last, 0)?;
         let accumulator: Accumulator<R> = self.read(&chunk.accumulators)?[0];
         let fatigue = match (fatigue, histogram, fate) {
-            (Some(f), Some(histogram), Fate::Completed) => {
+            (Some(f), Some(histogram), fate) if fate.has_statistics() => {
                 let acc: FatigueAcc<R> = self.read(&chunk.fatigue)?[0];
                 let stacks: Vec<u32> = self.read(&chunk.stacks)?;
                 let flanks: Vec<R> = if f.flank_stride() > 0 {
@@ -106,6 +106,7 @@ impl GpuStudyRunner {
             fate,
             stats: stat_record(&accumulator, &packed.params.reference),
             fatigue,
+            reason: None,
         })
     }
 }

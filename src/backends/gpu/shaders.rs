@@ -10,7 +10,7 @@
 
 use super::layout::{
     DIVERGED, MAX_SIGNALS, MINER_ELEMENTARY, MINER_HAIBACH, MINER_ORIGINAL, MOTOR_CIRCUIT, MOTOR_DQ, MOTOR_KLOSS, NONE,
-    RUNNING, SHORT, WORKGROUP_SIZE,
+    RUNNING, SHORT, STALLED, WORKGROUP_SIZE,
 };
 use crate::fatigue::flanks::ToothGroup;
 use crate::fatigue::levels::MAX_LEVELS;
@@ -87,6 +87,7 @@ pub const SHARED_CONSTANTS: [(&str, &[SharedConstant]); 5] = [
             shared!(RUNNING),
             shared!(DIVERGED),
             shared!(SHORT),
+            shared!(STALLED),
             shared!(NONE),
             shared!(MINER_ORIGINAL),
             shared!(MINER_ELEMENTARY),

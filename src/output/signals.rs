@@ -1,4 +1,5 @@
-//! The process's signals, set up before any command runs (Unix; elsewhere nothing changes):
+//! The process's signals, set up by the command line before any command runs (Unix;
+//! elsewhere nothing changes):
 //!
 //! - SIGINT and SIGTERM end the process with 130 and 143 after removing every temporary file
 //!   it has open ([`remove_all_then`]). The handler only writes to a pipe (signal-hook's
@@ -8,7 +9,7 @@
 //!   error that names the file, instead of killing the process with a core dump.
 
 #[cfg(unix)]
-use crate::output::files::remove_all_then;
+use super::files::remove_all_then;
 
 /// Installs the handling of SIGINT, SIGTERM and SIGXFSZ; a failure to watch for SIGINT and
 /// SIGTERM is a warning (the command still runs, but an interrupt may leave dot-files).
