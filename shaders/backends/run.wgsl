@@ -1,7 +1,7 @@
 // CPU twin: src/backends/cpu/run.rs — the entry point, which does for a bounded number of
 // steps what `Integrator::step` and `integrate_series` do on the CPU: step, test for
-// divergence, record the statistics, stop at a stall, the fatigue counts when the chunk asks for them (and the rows of a
-// time series).
+// divergence, record the statistics and, when the chunk asks for them, the fatigue counts
+// (and the rows of a time series), stop at a stall.
 //
 // The first stage of a step is the evaluation at its start, made at one place in the loop for
 // every state, also the first of a dispatch: it is recomputed from the stored state, so the

@@ -129,9 +129,9 @@ impl GpuStudyRunner {
 
     /// Runs the instances of `group` to the end of the window, stores their results (and,
     /// with fatigue, the group's spectra) and empties the group. The device sums the spectra
-    /// over the whole group; as on the CPU, only completed instances may count, so a group
-    /// in which some instance diverged is run once more without them (their results are
-    /// bitwise the same alone, see the module documentation).
+    /// over the whole group; as on the CPU, only completed and stalled instances may count,
+    /// so a group in which some instance diverged is run once more without it (the others'
+    /// results are bitwise the same alone, see the module documentation).
     fn finish_group<R: GpuReal>(
         &self,
         inputs: &[InstanceInputs],
