@@ -49,4 +49,5 @@ pub fn summarize(out: &Path, allow_mixed: bool) -> anyhow::Result<()> {
 
 fn print_summaries(s: &Summaries) {
     println!("wrote {} and {}", s.summary.display(), s.exceedance.display());
+    println!("wrote {}", s.categories.display());
 }

@@ -17,7 +17,9 @@
 
 use super::parts::{describe, Part, Parts};
 use super::shard::Shard;
-use super::summary::{exceedance_table, fate_metadata, fatigue_statistics, summary_table, Rows};
+use super::summary::{
+    categories_table, exceedance_table, fate_metadata, fatigue_statistics, index_statistics, summary_table, Rows,
+};
 use crate::output::files::{commit, unstaged, OutputDir, Staged};
 use crate::output::parquet::{column_names, read_table, stage_table, OutputError};
 use crate::output::spectra_table::SpectraTotals;
@@ -110,6 +112,8 @@ fn list(ks: &[u64]) -> String {
 pub struct Summaries {
     pub summary: PathBuf,
     pub exceedance: PathBuf,
+    /// `DIR/categories.parquet`: counts per value of the index columns.
+    pub categories: PathBuf,
     /// `DIR/spectra.parquet`, with fatigue.
     pub spectra: Option<PathBuf>,
 }
@@ -159,14 +163,20 @@ impl StudyDir {
         self.root.join("exceedance.parquet")
     }
 
+    /// `DIR/categories.parquet`: counts per value of the index columns (planet and tooth
+    /// numbers of the peaks and worst teeth).
+    pub fn categories(&self) -> PathBuf {
+        self.root.join("categories.parquet")
+    }
+
     /// `DIR/spectra.parquet`, the spectra of the whole study.
     pub fn spectra(&self) -> PathBuf {
         self.root.join("spectra.parquet")
     }
 
-    /// The summary set: `summary`, `exceedance` and the whole study's `spectra`.
-    pub fn summary_set(&self) -> [PathBuf; 3] {
-        [self.summary(), self.exceedance(), self.spectra()]
+    /// The summary set: `summary`, `exceedance`, `categories` and the whole study's `spectra`.
+    pub fn summary_set(&self) -> [PathBuf; 4] {
+        [self.summary(), self.exceedance(), self.categories(), self.spectra()]
     }
 
     /// `drumdrive summarize DIR`: [`StudyDir::summarize_with`] refusing a mix of computations.
@@ -189,6 +199,7 @@ impl StudyDir {
         let summaries = Summaries {
             summary: self.summary(),
             exceedance: self.exceedance(),
+            categories: self.categories(),
             spectra: spectra.as_ref().map(|_| self.spectra()),
         };
         staged.extend(spectra);
@@ -203,10 +214,11 @@ impl StudyDir {
         unstaged(self.summary_set().into_iter().chain(also.iter().cloned()), staged)
     }
 
-    /// `DIR/summary.parquet` and `DIR/exceedance.parquet` from `parts` (read wherever they
-    /// are, under their temporary names too), staged with the metadata `meta` and the fate
-    /// counts ([`fate_metadata`]). With fatigue, the damages and lives join the summary, and
-    /// `target_life_h` adds `life < target` thresholds ([`thresholds`]).
+    /// `DIR/summary.parquet`, `DIR/exceedance.parquet` and `DIR/categories.parquet` from
+    /// `parts` (read wherever they are, under their temporary names too), staged with the
+    /// metadata `meta` and the fate counts ([`fate_metadata`]). With fatigue, the damages and
+    /// lives join the summary, and `target_life_h` adds `life < target` thresholds
+    /// ([`thresholds`]).
     pub fn stage_summaries(
         &self,
         parts: &[PathBuf],
@@ -225,7 +237,9 @@ impl StudyDir {
             &meta,
             true,
         )?;
-        Ok(vec![summary, exceedance])
+        let index = index_statistics(&columns.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+        let categories = stage_table(&self.categories(), categories_table(&rows, &index)?, &meta, true)?;
+        Ok(vec![summary, exceedance, categories])
     }
 
     /// Creates `DIR/spectra/` and stages `totals` as shard `shard`'s spectra part.

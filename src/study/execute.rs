@@ -174,6 +174,7 @@ pub fn run(
         Some(Summaries {
             summary: dir.summary(),
             exceedance: dir.exceedance(),
+            categories: dir.categories(),
             spectra: spectra.as_ref().map(|_| dir.spectra()),
         })
     } else {

@@ -3,6 +3,7 @@
 //! Parts are put in instance order first, so a sharded study summarises bit-equal to an
 //! unsharded one.
 
+use super::rows::TOOTH_DAMAGE_NAMES;
 use crate::integration::Fate;
 use crate::output::parquet::{read_column, Column, OutputError, Table};
 use crate::scenario::study::{Threshold, ThresholdOp, FAILURE_FLAGS};
@@ -75,14 +76,79 @@ fn finite(x: f64) -> Option<f64> {
 }
 
 /// The damage and life columns of a study with fatigue (`damage_*` and `life_h_*`, not the
-/// worst tooth's index or planet), in file order.
+/// worst tooth's index or planet: [`is_index_column`]), in file order. `damage_bending_planet`
+/// is the planet's bending damage, not an index (issue 13 item 4: it was filtered out).
 pub fn fatigue_statistics(columns: &[&str]) -> Vec<String> {
     columns
         .iter()
         .filter(|c| c.starts_with("damage_") || c.starts_with("life_h_"))
-        .filter(|c| !c.ends_with("_tooth") && !c.ends_with("_planet"))
+        .filter(|c| !is_index_column(c))
         .map(|c| c.to_string())
         .collect()
+}
+
+/// Whether row column `name` holds an index (a planet or tooth number), which gets counts per
+/// value (`categories.parquet`) instead of moments: `peak_sp_planet`, `peak_pr_planet`, and
+/// per tooth damage column `damage_<name>_tooth` and `damage_<name>_planet`.
+pub fn is_index_column(name: &str) -> bool {
+    INDEX_STATISTICS.contains(&name)
+        || TOOTH_DAMAGE_NAMES
+            .iter()
+            .any(|d| name == format!("damage_{d}_tooth") || name == format!("damage_{d}_planet"))
+}
+
+/// The index columns among the window statistics.
+pub const INDEX_STATISTICS: [&str; 2] = ["peak_sp_planet", "peak_pr_planet"];
+
+/// The index columns of a study with columns `columns`, in file order.
+pub fn index_statistics(columns: &[&str]) -> Vec<String> {
+    columns
+        .iter()
+        .filter(|c| is_index_column(c))
+        .map(|c| c.to_string())
+        .collect()
+}
+
+/// `categories.parquet`: per index column `statistic, value, count` for every value that
+/// occurs (ascending), nulls not counted.
+pub fn categories_table(rows: &Rows, index: &[String]) -> Result<Table, OutputError> {
+    let (mut names, mut values, mut counts) = (Vec::new(), Vec::new(), Vec::new());
+    for name in index {
+        let mut seen: std::collections::BTreeMap<i64, i64> = std::collections::BTreeMap::new();
+        for v in rows.column(name)?.into_iter().flatten() {
+            *seen.entry(v as i64).or_insert(0) += 1;
+        }
+        for (value, count) in seen {
+            names.push(name.clone());
+            values.push(value);
+            counts.push(count);
+        }
+    }
+    let mut t = Table::new();
+    t.push("statistic", Column::Utf8(names));
+    t.push("value", Column::I64(values));
+    t.push("count", Column::I64(counts));
+    Ok(t)
+}
+
+/// Why the quantiles of `QUANTILES` a sample of `n` values cannot resolve (`n·(1 − q) < 1`)
+/// are null, or `None` when it resolves them all.
+fn quantile_note(n: usize) -> Option<String> {
+    let unresolved: Vec<String> = QUANTILES
+        .iter()
+        .filter(|(_, q)| !resolves(n, *q))
+        .map(|(name, q)| format!("{name} needs n ≥ {}", (1.0 / (1.0 - q)).round()))
+        .collect();
+    (!unresolved.is_empty()).then(|| format!("{}; n = {n}", unresolved.join(", ")))
+}
+
+/// The quantile columns and their levels.
+const QUANTILES: [(&str, f64); 4] = [("q50", 0.5), ("q90", 0.9), ("q99", 0.99), ("q999", 0.999)];
+
+/// Whether `n` values resolve the `q` quantile: `n·(1 − q) ≥ 1`, at least one value beyond it.
+fn resolves(n: usize, q: f64) -> bool {
+    // Rounded: 1000·(1 − 0.999) is 0.99999… in binary.
+    (n as f64 * (1.0 - q) * 1e9).round() >= 1e9
 }
 
 /// The B10 life (the 10 % quantile, type 7) and its distribution-free 95 % order-statistic
@@ -98,10 +164,14 @@ fn b10(values: &[f64]) -> [Option<f64>; 3] {
     [Some(quantile_sorted(&sorted, 0.1)), at(lo), at(hi)]
 }
 
-/// `summary.parquet`: one row per numeric statistic (then the damages and lives named in
-/// `extra`): `statistic, count, n_null, n_censored, mean, sd (n − 1), min, max, q50, q90, q99,
-/// q999 (Hyndman–Fan type 7), mean_lo95, mean_hi95` (Student t), and for lives `b10,
-/// b10_lo95, b10_hi95`. Censored: `motor_recovery_time_s` not recovered by `t_to`.
+/// `summary.parquet`: one row per numeric statistic that is not an index (then the damages and
+/// lives named in `extra`): `statistic, count, n_null, n_censored, n_infinite, mean, sd
+/// (n − 1), min, max, q50, q90, q99, q999 (Hyndman–Fan type 7), mean_lo95, mean_hi95`
+/// (Student t), for lives `b10, b10_lo95, b10_hi95`, and `quantile_note`. Censored:
+/// `motor_recovery_time_s` not recovered by `t_to`. Infinite values (a life without damage)
+/// count in `n_infinite` and are left out of mean, sd and the mean's interval; min, max,
+/// quantiles and B10 take every value (an infinite one is null). A quantile the sample cannot
+/// resolve (`n·(1 − q) < 1`) is null and `quantile_note` says why.
 pub fn summary_table(rows: &Rows, extra: &[String]) -> Result<Table, OutputError> {
     let censored = rows
         .column("motor_recovery_censored")?
@@ -110,31 +180,38 @@ pub fn summary_table(rows: &Rows, extra: &[String]) -> Result<Table, OutputError
         .count() as i64;
     let mut names = Vec::new();
     let (mut count, mut n_null, mut n_censored) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut n_infinite, mut notes) = (Vec::new(), Vec::new());
     let mut moments: [Vec<Option<f64>>; 10] = Default::default();
     let mut b10s: [Vec<Option<f64>>; 3] = Default::default();
     let statistics: Vec<String> = NUMERIC_STATISTICS
         .iter()
+        .filter(|s| !is_index_column(s))
         .map(|s| s.to_string())
         .chain(extra.iter().cloned())
         .collect();
     for name in &statistics {
         let values: Vec<f64> = rows.column(name)?.into_iter().flatten().collect();
+        let finite_values: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
         let s = Summary::of(&values);
+        let m = Summary::of(&finite_values);
         names.push(name.clone());
         count.push(s.count as i64);
         n_null.push((rows.len() - s.count) as i64);
         n_censored.push(if name == "motor_recovery_time_s" { censored } else { 0 });
+        n_infinite.push((values.len() - finite_values.len()) as i64);
+        notes.push(quantile_note(s.count));
+        let quantile = |q: f64, v: f64| if resolves(s.count, q) { v } else { f64::NAN };
         let fields = [
-            s.mean,
-            s.sd,
+            m.mean,
+            m.sd,
             s.min,
             s.max,
-            s.q50,
-            s.q90,
-            s.q99,
-            s.q999,
-            s.mean_lo95,
-            s.mean_hi95,
+            quantile(0.5, s.q50),
+            quantile(0.9, s.q90),
+            quantile(0.99, s.q99),
+            quantile(0.999, s.q999),
+            m.mean_lo95,
+            m.mean_hi95,
         ];
         for (slot, v) in moments.iter_mut().zip(fields) {
             slot.push(finite(v));
@@ -153,6 +230,7 @@ pub fn summary_table(rows: &Rows, extra: &[String]) -> Result<Table, OutputError
     t.push("count", Column::I64(count));
     t.push("n_null", Column::I64(n_null));
     t.push("n_censored", Column::I64(n_censored));
+    t.push("n_infinite", Column::I64(n_infinite));
     let labels = [
         "mean",
         "sd",
@@ -171,6 +249,7 @@ pub fn summary_table(rows: &Rows, extra: &[String]) -> Result<Table, OutputError
     for (label, values) in ["b10", "b10_lo95", "b10_hi95"].iter().zip(b10s) {
         t.push(*label, Column::OptF64(values));
     }
+    t.push("quantile_note", Column::OptUtf8(notes));
     Ok(t)
 }
 
