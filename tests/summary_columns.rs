@@ -146,3 +146,43 @@ fn issue13_infinite_lives_are_counted_not_averaged() {
     assert_eq!(s.i64_column("count").unwrap()[j], 0);
     assert_eq!(s.i64_column("n_null").unwrap()[j], 4);
 }
+
+#[test]
+fn issue13_a_study_prints_its_exceedance_rows_and_key_statistics() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = include_str!("../scenarios/seam-inclusions.toml")
+        .replace("instances = 10000", "instances = 3")
+        .replace("t_from = 0.1 ", "t_from = 0.01 ")
+        .replace("t_to = 1.1 ", "t_to = 0.03 ");
+    let path = dir.path().join("seam.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = dir.path().join("out");
+    let r = drumdrive_ok(&["study", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    let ex = read_table(&out.join("exceedance.parquet")).unwrap();
+    let (names, k, n) = (
+        ex.utf8_column("statistic").unwrap(),
+        ex.i64_column("k").unwrap(),
+        ex.i64_column("n").unwrap(),
+    );
+    assert!(!names.is_empty(), "the seam study has thresholds");
+    for i in 0..names.len() {
+        let line = stdout
+            .lines()
+            .find(|l| l.starts_with(&format!("P({} ", names[i])))
+            .unwrap_or_else(|| panic!("no line for {}:\n{stdout}", names[i]));
+        assert!(line.contains(&format!("({} of {})", k[i], n[i])), "{line}");
+    }
+    let summary = read_table(&out.join("summary.parquet")).unwrap();
+    let at = summary
+        .utf8_column("statistic")
+        .unwrap()
+        .iter()
+        .position(|s| s == "peak_sp_force_n")
+        .unwrap();
+    let max = summary.opt_f64_column("max").unwrap()[at].unwrap();
+    assert!(
+        stdout.contains(&format!("max {max:.6e} (3 values)")),
+        "the key statistics:\n{stdout}"
+    );
+}

@@ -6,6 +6,7 @@ use super::progress::instances_bar;
 use crate::backends::Backend;
 use crate::study::directory::{StudyDir, Summaries};
 use crate::study::execute::{run, study_scenario, StudyOptions};
+use crate::study::summary::summaries_report;
 use std::path::Path;
 
 /// `drumdrive study`.
@@ -35,19 +36,20 @@ pub fn study(
     if let Some(w) = report.fates.invalid_warning() {
         eprintln!("warning: {w}");
     }
-    if let Some(s) = &report.summaries {
-        print_summaries(s);
+    match &report.summaries {
+        Some(s) => print_summaries(s),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// `drumdrive summarize DIR [--allow-mixed]`.
 pub fn summarize(out: &Path, allow_mixed: bool) -> anyhow::Result<()> {
-    print_summaries(&StudyDir::new(out).summarize_with(allow_mixed)?);
-    Ok(())
+    print_summaries(&StudyDir::new(out).summarize_with(allow_mixed)?)
 }
 
-fn print_summaries(s: &Summaries) {
+fn print_summaries(s: &Summaries) -> anyhow::Result<()> {
+    println!("{}", summaries_report(&s.summary, &s.exceedance)?);
     println!("wrote {} and {}", s.summary.display(), s.exceedance.display());
     println!("wrote {}", s.categories.display());
+    Ok(())
 }

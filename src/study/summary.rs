@@ -5,13 +5,13 @@
 
 use super::rows::TOOTH_DAMAGE_NAMES;
 use crate::integration::Fate;
-use crate::output::parquet::{read_column, Column, OutputError, Table};
+use crate::output::parquet::{read_column, read_table, Column, OutputError, Table};
 use crate::scenario::study::{Threshold, ThresholdOp, FAILURE_FLAGS};
 use crate::stats::binomial::{clopper_pearson, quantile_interval};
 use crate::stats::quantile::quantile_sorted;
 use crate::stats::sample::Summary;
 use crate::stats::window::NUMERIC_STATISTICS;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// The rows of all parts, in instance order, read one column at a time.
 pub struct Rows {
@@ -269,6 +269,68 @@ pub fn fate_metadata(parts: &[PathBuf]) -> Result<Vec<(String, String)>, OutputE
         .zip(counts)
         .map(|(name, c)| (format!("drumdrive.fate.{name}"), c.to_string()))
         .collect())
+}
+
+/// The statistics a study's report shows (issue 13 item 4), when the summary has them.
+pub const KEY_STATISTICS: [&str; 4] = [
+    "peak_sp_force_n",
+    "peak_pr_force_n",
+    "motor_speed_drop_rad_s",
+    "drum_speed_drop_rad_s",
+];
+
+/// What a study prints at its end (issue 13 item 4): every exceedance row (`P(statistic op
+/// value) = p [lo, hi] (k of n), conservative p`) and the key statistics' mean, median, q90
+/// and max, read back from the files written (`summary`, `exceedance`).
+pub fn summaries_report(summary: &Path, exceedance: &Path) -> Result<String, OutputError> {
+    let mut out = Vec::new();
+    let ex = read_table(exceedance)?;
+    let (names, ops, values) = (
+        ex.utf8_column("statistic")?,
+        ex.utf8_column("op")?,
+        ex.f64_column("value")?,
+    );
+    let (k, n) = (ex.i64_column("k")?, ex.i64_column("n")?);
+    let (p, lo, hi, cons) = (
+        ex.opt_f64_column("p")?,
+        ex.opt_f64_column("cp_lo95")?,
+        ex.opt_f64_column("cp_hi95")?,
+        ex.opt_f64_column("p_conservative")?,
+    );
+    let show = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.4}"));
+    for i in 0..names.len() {
+        out.push(format!(
+            "P({} {} {}) = {} [{}, {}] ({} of {}), conservative {}",
+            names[i],
+            ops[i],
+            values[i],
+            show(p[i]),
+            show(lo[i]),
+            show(hi[i]),
+            k[i],
+            n[i],
+            show(cons[i])
+        ));
+    }
+    let s = read_table(summary)?;
+    let statistics = s.utf8_column("statistic")?;
+    let column = |c: &str| s.opt_f64_column(c);
+    let (mean, q50, q90, max) = (column("mean")?, column("q50")?, column("q90")?, column("max")?);
+    let count = s.i64_column("count")?;
+    let show = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.6e}"));
+    for name in KEY_STATISTICS {
+        if let Some(i) = statistics.iter().position(|x| x == name) {
+            out.push(format!(
+                "{name}: mean {}, median {}, q90 {}, max {} ({} values)",
+                show(mean[i]),
+                show(q50[i]),
+                show(q90[i]),
+                show(max[i]),
+                count[i]
+            ));
+        }
+    }
+    Ok(out.join("\n"))
 }
 
 /// Whether `x` passes `threshold`.
