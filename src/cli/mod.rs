@@ -91,6 +91,18 @@ enum Command {
         #[arg(long)]
         allow_mixed: bool,
     },
+    /// Compare two studies of the same seed and instance count that differ in the design,
+    /// instance by instance: paired mean differences B − A and McNemar's exact test per
+    /// threshold, to stdout and FILE.
+    Compare {
+        /// Study A's output directory.
+        a: PathBuf,
+        /// Study B's output directory.
+        b: PathBuf,
+        /// Where to write the table.
+        #[arg(long, default_value = "compare.parquet")]
+        out: PathBuf,
+    },
     /// Run study instances 0…N−1 on the CPU reference and on the GPU and compare them
     /// statistic by statistic. Exit 0 pass, 1 tolerance failure, 2 adapter or device error.
     Validate {
@@ -157,6 +169,7 @@ pub fn main() -> ExitCode {
             study::study(&scenario, &out, instances, &opts, b.as_ref())
         }),
         Command::Summarize { dir, allow_mixed } => study::summarize(&dir, allow_mixed),
+        Command::Compare { a, b, out } => study::compare(&a, &b, &out),
         Command::Validate {
             scenario,
             instances,

@@ -1,11 +1,14 @@
-//! `drumdrive study SCENARIO --out DIR [--instances N] [--threads N] [--shard K/N] [--force]`
-//! and `drumdrive summarize DIR [--allow-mixed]`: the library's [`crate::study::execute`] and
-//! [`StudyDir::summarize_with`], with a progress bar and what they wrote.
+//! `drumdrive study SCENARIO --out DIR [--instances N] [--threads N] [--shard K/N] [--force]`,
+//! `drumdrive summarize DIR [--allow-mixed]` and `drumdrive compare DIR_A DIR_B`: the
+//! library's [`crate::study::execute`], [`StudyDir::summarize_with`] and
+//! [`crate::study::paired`], with a progress bar and what they wrote.
 
 use super::progress::instances_bar;
 use crate::backends::Backend;
+use crate::output::parquet::write_table;
 use crate::study::directory::{StudyDir, Summaries};
 use crate::study::execute::{run, study_scenario, StudyOptions};
+use crate::study::paired::compare_studies;
 use crate::study::summary::summaries_report;
 use std::path::Path;
 
@@ -45,6 +48,15 @@ pub fn study(
 /// `drumdrive summarize DIR [--allow-mixed]`.
 pub fn summarize(out: &Path, allow_mixed: bool) -> anyhow::Result<()> {
     print_summaries(&StudyDir::new(out).summarize_with(allow_mixed)?)
+}
+
+/// `drumdrive compare DIR_A DIR_B [--out FILE]`.
+pub fn compare(a: &Path, b: &Path, out: &Path) -> anyhow::Result<()> {
+    let c = compare_studies(&StudyDir::new(a), &StudyDir::new(b))?;
+    write_table(out, c.table(), &[], true)?;
+    println!("{}", c.report());
+    println!("wrote {}", out.display());
+    Ok(())
 }
 
 fn print_summaries(s: &Summaries) -> anyhow::Result<()> {

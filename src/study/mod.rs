@@ -5,6 +5,7 @@ pub mod directory;
 pub mod engine;
 pub mod execute;
 pub mod fates;
+pub mod paired;
 pub mod parts;
 pub mod plan;
 pub mod rows;
