@@ -45,6 +45,9 @@ fn issue13_compare_of_two_base_loads_has_the_known_sign_of_every_difference() {
     let (n, diff) = (t.i64_column("n").unwrap(), t.opt_f64_column("mean_diff").unwrap());
     let part = |d: &Path| read_table(&d.join("instances/part-0-of-1.parquet")).unwrap();
     let (pa, pb) = (part(&a), part(&b));
+    let id = |d: &Path| part(d).metadata()["drumdrive.study_id"].clone();
+    assert_eq!(t.metadata()["drumdrive.compare_a"], id(&a));
+    assert_eq!(t.metadata()["drumdrive.compare_b"], id(&b));
     for (name, sign) in [
         ("peak_sp_force_n", 1.0),
         ("peak_pr_force_n", 1.0),

@@ -53,7 +53,7 @@ pub fn summarize(out: &Path, allow_mixed: bool) -> anyhow::Result<()> {
 /// `drumdrive compare DIR_A DIR_B [--out FILE]`.
 pub fn compare(a: &Path, b: &Path, out: &Path) -> anyhow::Result<()> {
     let c = compare_studies(&StudyDir::new(a), &StudyDir::new(b))?;
-    write_table(out, c.table(), &[], true)?;
+    write_table(out, c.table(), &c.metadata(), true)?;
     println!("{}", c.report());
     println!("wrote {}", out.display());
     Ok(())

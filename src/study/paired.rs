@@ -66,6 +66,8 @@ pub struct PairedExceedance {
 pub struct Comparison {
     pub differences: Vec<Difference>,
     pub exceedances: Vec<PairedExceedance>,
+    /// The `drumdrive.study_id` of study A and of study B.
+    pub study_ids: [String; 2],
 }
 
 /// Compares study `b` with study `a` (both complete: [`Parts::check`], mixed computations
@@ -116,6 +118,7 @@ pub fn compare_studies(a: &StudyDir, b: &StudyDir) -> Result<Comparison, PairErr
     Ok(Comparison {
         differences,
         exceedances,
+        study_ids: [pa.study_id, pb.study_id],
     })
 }
 
@@ -227,6 +230,15 @@ impl Comparison {
             Column::OptF64(threshold_rows(d.len(), e, |x| Some(x.mcnemar_p))),
         );
         t
+    }
+
+    /// The keys of `compare.parquet`: `drumdrive.compare_a` and `drumdrive.compare_b`, the two
+    /// studies' ids, which say what was compared.
+    pub fn metadata(&self) -> Vec<(String, String)> {
+        vec![
+            ("drumdrive.compare_a".into(), self.study_ids[0].clone()),
+            ("drumdrive.compare_b".into(), self.study_ids[1].clone()),
+        ]
     }
 
     /// The comparison as text for stdout, one line per statistic and threshold.
