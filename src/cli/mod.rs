@@ -11,7 +11,7 @@ mod study;
 mod validate;
 
 use crate::backends::BackendError;
-use crate::study::execute::{StudyOptions, MAX_CHUNK, MAX_THREADS_PER_CORE};
+use crate::study::execute::{parse_chunk, parse_threads, StudyOptions};
 use crate::study::shard::Shard;
 use backend::{BackendOptions, PrecisionArg};
 use clap::error::ErrorKind;
@@ -221,30 +221,6 @@ fn usage_error(command: &Command) -> Option<String> {
 
 fn parse_shard(text: &str) -> Result<Shard, String> {
     Shard::parse(text)
-}
-
-/// `--threads N`: 1 ≤ N ≤ [`MAX_THREADS_PER_CORE`] × the available cores.
-fn parse_threads(text: &str) -> Result<usize, String> {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let max = MAX_THREADS_PER_CORE * cores;
-    bounded_count(
-        text,
-        max,
-        &format!("MAX_THREADS_PER_CORE = {MAX_THREADS_PER_CORE} × {cores} available cores"),
-    )
-}
-
-/// `--chunk N`: 1 ≤ N ≤ [`MAX_CHUNK`].
-fn parse_chunk(text: &str) -> Result<usize, String> {
-    bounded_count(text, MAX_CHUNK, "MAX_CHUNK")
-}
-
-/// A whole number in `1..=max`; the message names the range and what bounds it.
-fn bounded_count(text: &str, max: usize, bound: &str) -> Result<usize, String> {
-    match text.parse::<usize>() {
-        Ok(n) if (1..=max).contains(&n) => Ok(n),
-        _ => Err(format!("allowed: a whole number in 1..={max} ({bound})")),
-    }
 }
 
 /// The error and its causes, each cause once (some messages already quote their cause).

@@ -65,6 +65,30 @@ pub const MAX_THREADS_PER_CORE: usize = 8;
 /// with the baseline's 188 teeth, up to 0.4 MB with 1000-tooth gears).
 pub const MAX_CHUNK: usize = 65_536;
 
+/// `--threads N` (text as typed): 1 ≤ N ≤ [`MAX_THREADS_PER_CORE`] × the available cores.
+pub fn parse_threads(text: &str) -> Result<usize, String> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let max = MAX_THREADS_PER_CORE * cores;
+    bounded_count(
+        text,
+        max,
+        &format!("MAX_THREADS_PER_CORE = {MAX_THREADS_PER_CORE} × {cores} available cores"),
+    )
+}
+
+/// `--chunk N` (text as typed): 1 ≤ N ≤ [`MAX_CHUNK`].
+pub fn parse_chunk(text: &str) -> Result<usize, String> {
+    bounded_count(text, MAX_CHUNK, "MAX_CHUNK")
+}
+
+/// A whole number in `1..=max`; the message names the range and what bounds it.
+fn bounded_count(text: &str, max: usize, bound: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(n) if (1..=max).contains(&n) => Ok(n),
+        _ => Err(format!("allowed: a whole number in 1..={max} ({bound})")),
+    }
+}
+
 /// Why a study failed.
 #[derive(Debug, thiserror::Error)]
 pub enum RunStudyError {
