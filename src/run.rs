@@ -147,19 +147,22 @@ pub fn replay_instance(
     let meta = Provenance::of_study(scenario, ComputedBy::of(backend)).metadata(&format!("instance {k}"));
     let created = OutputDir::create(out)?;
     let mut stats = TableWriter::create(&stats_path, &meta, force)?;
-    let (result, case, output) = if let Some(rule) = plan.invalid_reason(&inputs) {
-        (InstanceResult::invalid(&how, rule), None, None)
-    } else if how.lacks_steady_state(&how.params(&inputs)) {
-        (InstanceResult::no_steady_state(&how.params(&inputs), &how), None, None)
-    } else {
-        let params = how.params(&inputs);
-        let case = how.case(params, Some(scenario.run().record_every));
-        let output = backend.integrate_series(&case, &mut |_| {})?;
-        (
-            InstanceResult::of_series(&case.params, &how, &output),
-            Some(case),
-            Some(output),
-        )
+    // An invalid design is not made into parameters (it may have none).
+    let params = plan
+        .invalid_reason(&inputs)
+        .map_or_else(|| Ok(how.params(&inputs)), Err);
+    let (result, case, output) = match params {
+        Err(rule) => (InstanceResult::invalid(&how, rule), None, None),
+        Ok(params) if how.lacks_steady_state(&params) => (InstanceResult::no_steady_state(&params, &how), None, None),
+        Ok(params) => {
+            let case = how.case(params, Some(scenario.run().record_every));
+            let output = backend.integrate_series(&case, &mut |_| {})?;
+            (
+                InstanceResult::of_series(&case.params, &how, &output),
+                Some(case),
+                Some(output),
+            )
+        }
     };
     let (mut report, mut staged) = match (case, output) {
         (Some(case), Some(output)) => {

@@ -153,26 +153,25 @@ fn item5_backlash_larger_than_the_bound_is_not_divergence() {
     let d = reversal(Some(b));
     let least = least_compression(&d, steps);
     assert!(least < -b && -(least + b) < bound, "least compression {least:e} m");
-    let p = common::params(&d, 5e-6);
-    let c = SeriesCase {
-        initial: drumdrive::model::initial::loaded(&p).unwrap(),
-        ..case(&d, steps, bound)
-    };
-    let out = integrate_series::<f64>(&c, &mut |_| {});
+    let out = integrate_series::<f64>(&loaded_case(&d, steps, bound), &mut |_| {});
     assert_eq!(out.fate, Fate::Completed);
     assert!(out.stats.separations_sp > 0 && out.stats.separations_pr > 0);
     // Without backlash the mesh opens by millimetres: separation, not divergence.
     let d = reversal(None);
     let least = least_compression(&d, steps);
     assert!(least < -bound, "least compression {least:e} m");
-    let p = common::params(&d, 5e-6);
-    let c = SeriesCase {
-        initial: drumdrive::model::initial::loaded(&p).unwrap(),
-        ..case(&d, steps, bound)
-    };
-    let out = integrate_series::<f64>(&c, &mut |_| {});
+    let out = integrate_series::<f64>(&loaded_case(&d, steps, bound), &mut |_| {});
     assert_eq!(out.fate, Fate::Completed);
     assert!(out.stats.peak_sp.is_some(), "the row keeps its peaks");
+}
+
+/// [`case`] from the loaded steady state.
+fn loaded_case(d: &Design, steps: u64, bound: f64) -> SeriesCase {
+    let c = case(d, steps, bound);
+    SeriesCase {
+        initial: drumdrive::model::initial::loaded(&c.params).unwrap(),
+        ..c
+    }
 }
 
 /// `SEAM` with `instances` instances over a short window [0.01, `t_to`] s, its own tolerances

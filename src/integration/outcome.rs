@@ -49,13 +49,18 @@ impl Fate {
     /// The fate's name in the `fate` column: `completed`, `stalled`, `no_steady_state`,
     /// `invalid`, `diverged`, `outside_table`.
     pub fn name(self) -> &'static str {
+        Fate::NAMES[self.index()]
+    }
+
+    /// The fate's position in [`Fate::NAMES`] (declaration order).
+    pub fn index(self) -> usize {
         match self {
-            Fate::Completed => "completed",
-            Fate::Stalled { .. } => "stalled",
-            Fate::NoSteadyState => "no_steady_state",
-            Fate::Invalid => "invalid",
-            Fate::Diverged { .. } => "diverged",
-            Fate::OutsideTable { .. } => "outside_table",
+            Fate::Completed => 0,
+            Fate::Stalled { .. } => 1,
+            Fate::NoSteadyState => 2,
+            Fate::Invalid => 3,
+            Fate::Diverged { .. } => 4,
+            Fate::OutsideTable { .. } => 5,
         }
     }
 

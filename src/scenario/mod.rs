@@ -285,18 +285,11 @@ impl Scenario {
 /// rules and without the loaded steady state (whose absence is the fate `no_steady_state`).
 /// The issues of the first failing stage are returned.
 pub fn validate_instance(design: &Design, run: &RunSection) -> Result<(), Issues> {
-    let stages: [&dyn Fn() -> Issues; 3] = [
+    first_failing_stage([
         &|| values::check(design, run, None),
         &|| relations::check(design, run, None),
         &|| derived::check_instance(design, run),
-    ];
-    for stage in stages {
-        let issues = stage();
-        if !issues.is_empty() {
-            return Err(issues);
-        }
-    }
-    Ok(())
+    ])
 }
 
 /// Checks `design`, `run` and `study` against every rule, in three stages: each value on its
@@ -305,11 +298,15 @@ pub fn validate_instance(design: &Design, run: &RunSection) -> Result<(), Issues
 /// derived parameters (a loaded steady state, the RK4 stability limit). A stage runs only when
 /// the previous one found nothing; all issues of the failing stage are returned.
 pub fn validate(design: &Design, run: &RunSection, study: Option<&StudySection>) -> Result<(), Issues> {
-    let stages: [&dyn Fn() -> Issues; 3] = [
+    first_failing_stage([
         &|| values::check(design, run, study),
         &|| relations::check(design, run, study),
         &|| derived::check(design, run),
-    ];
+    ])
+}
+
+/// Runs `stages` in order until one finds issues, and returns those.
+fn first_failing_stage(stages: [&dyn Fn() -> Issues; 3]) -> Result<(), Issues> {
     for stage in stages {
         let issues = stage();
         if !issues.is_empty() {

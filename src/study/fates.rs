@@ -20,12 +20,7 @@ pub struct FateCounts {
 impl FateCounts {
     /// Counts `r`.
     pub fn add(&mut self, r: &InstanceResult) {
-        let name = r.fate.name();
-        let k = Fate::NAMES
-            .iter()
-            .position(|n| *n == name)
-            .expect("every fate is named");
-        self.counts[k] += 1;
+        self.counts[r.fate.index()] += 1;
         if let (Fate::Invalid, Some(reason)) = (r.fate, &r.reason) {
             let field = reason.split(" = ").next().unwrap_or(reason).to_string();
             let slot = self.invalid_fields.entry(field).or_insert((0, reason.clone()));
