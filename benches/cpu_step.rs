@@ -1,6 +1,6 @@
 //! Single-thread throughput of the CPU reference: instance-steps per second of one
 //! [`Integrator`] on `scenarios/paper-dynamic.toml` (the d-q motor with the fluctuating
-//! per-pair mesh stiffness, N = 4 planets, dt = 5 µs), in f64 and in f32. Criterion's
+//! per-pair mesh stiffness, N = 4 planets, dt = 20 µs), in f64 and in f32. Criterion's
 //! elements/s is instance-steps/s; flop/s = steps/s × [`FLOPS_PER_STEP`].
 //!
 //! Run `cargo bench --bench cpu_step` (release, about half a minute), or
@@ -56,8 +56,8 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
 
-/// Steps integrated per benchmark iteration, from the scenario's start (t = 0 … 0.1 s, about
-/// 3.7 mesh cycles).
+/// Steps integrated per benchmark iteration, from the scenario's start (t = 0 … 0.4 s at the
+/// shipped 20 µs, about 15 mesh cycles).
 const STEPS: u64 = 20_000;
 
 /// Planets of the counted case.
@@ -96,7 +96,7 @@ fn bench_precision<T: Real>(
         b.iter(|| {
             let mut it = Integrator::new(&p, black_box(s0));
             for _ in 0..STEPS {
-                it.step().expect("the baseline integrates");
+                it.step(&mut |_| {}).expect("the baseline integrates");
             }
             *it.state()
         })

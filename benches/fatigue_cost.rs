@@ -244,13 +244,14 @@ fn main() {
     let how = |fatigue: bool| integration(steps, n_from, fatigue.then_some(config));
     let inputs = paper_instances(count);
 
-    // Steps per GPU dispatch of this case (N = 4, P_E = P_I = 2, one pulse, H = 2).
+    // Steps per GPU dispatch of this case (N = 4, P_E = P_I = 2, one pulse on the grid, H = 2).
     let bounds = |fatigue_levels: u64| LoopBounds {
         planets: 4,
         pairs_sp: 2,
         pairs_pr: 2,
         pulses: 1,
         hardness: 2,
+        corners: 0,
         fatigue_levels,
     };
     let ctx = match open_adapter() {

@@ -26,6 +26,7 @@ fn canned_stats(i: u64) -> StatRecord {
         Some(Extreme {
             value,
             step: 10,
+            frac: 0.0,
             index: 0,
         })
     };
@@ -46,6 +47,7 @@ fn canned_stats(i: u64) -> StatRecord {
         separations_sp: 0,
         separations_pr: 0,
         stall_step: None,
+        limited_steps: 0,
     }
 }
 

@@ -4,6 +4,7 @@ mod common;
 
 use common::drumdrive;
 use drumdrive::output::parquet::read_table;
+use drumdrive::scenario::Scenario;
 use std::path::Path;
 
 /// The paper-dynamic scenario with `edits` applied to its text, written to `dir/name`.
@@ -57,11 +58,18 @@ fn run_writes_the_time_series_with_its_columns_rows_and_provenance() {
         expected.push(c.to_string());
     }
     assert_eq!(t.column_names(), expected);
-    // 2000 steps recorded every 10th, plus row 0 at t = 0.
+    // 0.01 s of steps dt (500 at the shipped 20 µs) recorded every 10th, plus row 0 at t = 0.
+    let dt = Scenario::from_path(Path::new(&sc)).unwrap().run().dt;
+    let steps = (0.01 / dt).round() as usize;
+    assert_eq!(
+        steps % 10,
+        0,
+        "0.01 s is a whole number of 10-step records at dt = {dt}"
+    );
     let ts = t.f64_column("t_s").unwrap();
-    assert_eq!(ts.len(), 201);
+    assert_eq!(ts.len(), steps / 10 + 1);
     assert_eq!(ts[0], 0.0);
-    assert!((ts[200] - 0.01).abs() < 1e-12 && (ts[1] - 5e-5).abs() < 1e-15);
+    assert!((ts[steps / 10] - 0.01).abs() < 1e-12 && (ts[1] - 10.0 * dt).abs() < 1e-15);
     // Synchronous start: row 0 runs at synchronous speed with untwisted shafts, so a mesh
     // force comes from the profile error alone: at Φ = 0 pair 1 sits at ξ = 1/ε with error
     // 2 µm·sin(2πξ) < 0, pressed by −e against stiffness kp(ξ).
@@ -137,7 +145,7 @@ fn modes_prints_the_frequencies_and_step_limits() {
     let r = drumdrive(&["modes", "scenarios/paper-dynamic.toml"]);
     assert!(r.status.success());
     let s = String::from_utf8_lossy(&r.stdout);
-    for needle in ["4846.23", "5376.39", "36.424 Hz", "83.729 µs", "5.159 µs"] {
+    for needle in ["4846.23", "5376.39", "36.424 Hz", "83.729 µs", "20.635 µs"] {
         assert!(s.contains(needle), "modes output lacks {needle}:\n{s}");
     }
 }

@@ -15,7 +15,7 @@ fn end_state(dt: f64, t_end: f64) -> [f64; 2] {
     let p = common::params(&d, dt);
     let mut it = Integrator::new(&p, loaded(&p).unwrap());
     for _ in 0..(t_end / dt).round() as u64 {
-        it.step().unwrap();
+        it.step(&mut |_| {}).unwrap();
     }
     let lay = Layout { planets: p.planets };
     let y = &it.state().y;

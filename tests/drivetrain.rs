@@ -28,7 +28,7 @@ fn loaded_steady_state_shares_the_load_equally_and_keeps_rigid_ratios() {
         let mut it = Integrator::new(&p, loaded(&p).unwrap());
         let lay = Layout { planets: p.planets };
         for _ in 0..40_000 {
-            it.step().unwrap();
+            it.step(&mut |_| {}).unwrap();
         }
         let e = it.eval();
         let ts = e.sun_torque;
@@ -87,7 +87,7 @@ fn contact_loss_with_an_error_larger_than_the_static_compression() {
     let mut it = Integrator::new(&p, loaded(&p).unwrap());
     let mut zero_force = 0;
     for _ in 0..steps {
-        it.step().unwrap();
+        it.step(&mut |_| {}).unwrap();
         for m in it.eval().sp.iter().chain(it.eval().pr.iter()).take(8) {
             assert!(m.force >= 0.0, "negative mesh force {} without backlash", m.force);
             if m.force == 0.0 {

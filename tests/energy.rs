@@ -22,9 +22,9 @@ fn work_in_minus_work_out_is_stored_plus_dissipated() {
     let mut integrals = [0.0; 3];
     let mut prev = sample(&it);
     for _ in 0..steps / 2 {
-        it.step().unwrap();
+        it.step(&mut |_| {}).unwrap();
         let mid = sample(&it);
-        it.step().unwrap();
+        it.step(&mut |_| {}).unwrap();
         let end = sample(&it);
         for k in 0..3 {
             integrals[k] += 2.0 * p.dt / 6.0 * (prev[k] + 4.0 * mid[k] + end[k]);

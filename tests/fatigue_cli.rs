@@ -106,7 +106,11 @@ fn run_writes_spectra_with_per_tooth_rows_and_metadata() {
     assert!((4.0..12.0).contains(&sun), "sun engagements {sun}");
     let meta = t.metadata();
     assert_eq!(meta["drumdrive.fatigue.L"], "64");
-    assert!((meta["drumdrive.fatigue.window_s"].parse::<f64>().unwrap() - (0.05 - 5e-6)).abs() < 1e-12);
+    let dt = drumdrive::scenario::Scenario::from_path(Path::new(&sc))
+        .unwrap()
+        .run()
+        .dt;
+    assert!((meta["drumdrive.fatigue.window_s"].parse::<f64>().unwrap() - (0.05 - dt)).abs() < 1e-12);
     assert!(meta.contains_key("drumdrive.fatigue.range.mesh_n"));
     let stdout = String::from_utf8_lossy(&r.stdout);
     assert!(stdout.contains("damage_bending_sun"), "{stdout}");

@@ -26,6 +26,7 @@ use drumdrive::model::initial::{initial_state, Start};
 use drumdrive::model::teeth::ToothRecords;
 use drumdrive::output::spectra_table::SpectraTotals;
 use drumdrive::stats::window::{StatRecord, Window};
+use drumdrive::study::compare::PEAK_FORCE_F32;
 use std::sync::OnceLock;
 
 const DT: f64 = 5e-6;
@@ -94,22 +95,30 @@ fn the_rainflow_test_kernel_validates() {
 }
 
 #[test]
-fn the_baseline_takes_203_steps_per_dispatch() {
+fn the_baseline_takes_3_steps_per_dispatch() {
     let bounds = baseline_bounds();
-    assert_eq!((bounds.per_evaluation(), bounds.per_record()), (36, 15));
-    assert_eq!((bounds.per_step(), bounds.fixed()), (161, 56));
-    assert_eq!(bounds.steps_per_dispatch(), 203);
+    assert_eq!(
+        (
+            bounds.per_evaluation(),
+            bounds.per_natural_evaluation(),
+            bounds.per_record()
+        ),
+        (36, 60, 15)
+    );
+    assert_eq!((bounds.per_first_exit(), bounds.evaluations_per_step()), (332, 115));
+    assert_eq!((bounds.per_step(), bounds.fixed()), (8933, 81));
+    assert_eq!(bounds.steps_per_dispatch(), 3);
 }
 
 #[test]
-fn with_fatigue_on_64_levels_the_baseline_takes_138_steps_per_dispatch() {
+fn with_fatigue_on_64_levels_the_baseline_takes_3_steps_per_dispatch() {
     let bounds = LoopBounds {
         fatigue_levels: 64,
         ..baseline_bounds()
     };
     assert_eq!(bounds.per_record(), 15 + 70);
-    assert_eq!((bounds.per_step(), bounds.fixed()), (231, 766));
-    assert_eq!(bounds.steps_per_dispatch(), 138);
+    assert_eq!((bounds.per_step(), bounds.fixed()), (9003, 791));
+    assert_eq!(bounds.steps_per_dispatch(), 3);
 }
 
 /// The loop bounds of the baseline: 4 planets, 2 pairs per mesh, one pulse (hardness loop 2).
@@ -120,6 +129,7 @@ fn baseline_bounds() -> LoopBounds {
         pairs_pr: 2,
         pulses: 1,
         hardness: 2,
+        corners: 0,
         fatigue_levels: 0,
     }
 }
@@ -286,14 +296,14 @@ struct Check {
 const F32_CHECKS: [Check; 8] = [
     Check {
         name: "peak sp force",
-        rel: 1e-2,
-        floor: 100.0,
+        rel: PEAK_FORCE_F32.0,
+        floor: PEAK_FORCE_F32.1,
         get: |s| s.peak_sp.map(|e| e.value),
     },
     Check {
         name: "peak pr force",
-        rel: 1e-2,
-        floor: 100.0,
+        rel: PEAK_FORCE_F32.0,
+        floor: PEAK_FORCE_F32.1,
         get: |s| s.peak_pr.map(|e| e.value),
     },
     Check {
@@ -562,7 +572,7 @@ fn divergence_is_reported_at_the_cpu_step() {
     };
     let mut history = vec![largest(&it)];
     while *history.last().unwrap() <= 2e-6 {
-        it.step().unwrap();
+        it.step(&mut |_| {}).unwrap();
         history.push(largest(&it));
     }
     let k = history.len() - 1;
@@ -951,4 +961,35 @@ fn spectra_without_damage_count_the_same_cycles() {
         assert!(a.tooth_damage.is_none() && a.shaft_damage.is_none());
         assert!(b.tooth_damage.is_some() && b.shaft_damage.is_some());
     }
+}
+
+/// Issue 11 item 4: seam instances whose drawn inclusions start and end inside steps, on the
+/// shipped 20 µs step: the GPU splits its steps at the same corners and exits as the CPU
+/// reference and takes the extremes from the same dense output, within the f32 checks.
+#[test]
+fn seam_instances_with_inclusions_inside_steps_match_the_cpu_reference() {
+    use drumdrive::scenario::Scenario;
+    use drumdrive::study::plan::StudyPlan;
+    let Some(gpu) = gpu() else { return };
+    // A rate of 40 inclusions per second over the 60 ms window: about 2.4 per instance.
+    let text = include_str!("../scenarios/seam-inclusions.toml")
+        .replace("t_to = 1.1 ", "t_to = 0.16 ")
+        .replace("rate = 2.0 ", "rate = 40.0 ");
+    let scenario = Scenario::from_toml_str(&text, "seam-inclusions").unwrap();
+    let plan = StudyPlan::new(&scenario).unwrap();
+    let how = plan.integration();
+    let inputs: Vec<InstanceInputs> = (0..6).map(|i| plan.inputs(i).unwrap()).collect();
+    let inside = |t: f64| ((t / how.dt) - (t / how.dt).round()).abs() > 1e-6;
+    let starts_inside = inputs
+        .iter()
+        .flat_map(|i| &i.inclusions)
+        .filter(|q| inside(q.t))
+        .count();
+    assert!(starts_inside >= 6, "{starts_inside} inclusions start inside steps");
+    let reference = cpu(&inputs, &how);
+    let f32 = gpu.f32.run_chunk(&inputs, &how).unwrap().results;
+    let worst = compare(&f32, &reference, None);
+    eprintln!("seam, f32 vs CPU f64, worst relative differences: {worst:?}");
+    let limited = |r: &[InstanceResult]| r.iter().map(|r| r.stats.map_or(0, |s| s.limited_steps)).sum::<u64>();
+    assert_eq!((limited(&reference), limited(&f32)), (0, 0));
 }

@@ -54,6 +54,11 @@ fn valid(text: &str) -> Scenario {
     Scenario::from_toml_str(text, "<variant>").unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// The step `dt` of [`BASE`] (the shipped 20 µs), s.
+fn base_dt() -> f64 {
+    valid(BASE).run().dt
+}
+
 /// Writes `text` to `dir/name` and returns the path as text.
 fn write(dir: &Path, name: &str, text: &str) -> String {
     let path = dir.join(name);
@@ -97,12 +102,19 @@ fn refused_by_binary(args: &[&str], out: &Path, parts: &[&str]) {
 
 #[test]
 fn t_end_beyond_the_step_counter_is_refused() {
-    for (t_end, shown) in [("1e300", "1e300"), ("1.0e14", "100000000000000"), ("10738.0", "10738")] {
+    let dt = base_dt();
+    // The first whole second beyond MAX_STEPS·dt (42 950 s at 20 µs).
+    let just_beyond = (MAX_STEPS as f64 * dt).ceil();
+    for (t_end, shown) in [
+        ("1e300".to_string(), "1e300".to_string()),
+        ("1.0e14".to_string(), "100000000000000".to_string()),
+        (format!("{just_beyond:?}"), format!("{just_beyond}")),
+    ] {
         rejects(
-            &set(BASE, "[run]", "t_end", t_end),
+            &set(BASE, "[run]", "t_end", &t_end),
             &[
                 &format!("run.t_end = {shown}:"),
-                &format!("at most MAX_STEPS = {MAX_STEPS} steps dt = 0.000005 s"),
+                &format!("at most MAX_STEPS = {MAX_STEPS} steps dt = {dt} s"),
                 "step counter's range",
             ],
         );
@@ -119,7 +131,7 @@ fn t_end_beyond_the_step_counter_is_refused() {
 
 #[test]
 fn t_end_at_the_step_counter_limit_is_accepted() {
-    let t_end = format!("{:?}", MAX_STEPS as f64 * 5e-6);
+    let t_end = format!("{:?}", MAX_STEPS as f64 * base_dt());
     let text = set(&set(BASE, "[run]", "t_end", &t_end), "[run]", "record_every", "1000");
     assert_eq!(valid(&text).steps(), MAX_STEPS);
 }
@@ -146,20 +158,22 @@ fn pulse_beyond_the_step_counter_is_refused() {
 
 #[test]
 fn whole_number_of_steps_message_does_not_contradict_itself() {
-    // 1e10 s is a whole number of 5 µs steps, but too many: the message says so, not that
+    // 1e10 s is a whole number of 20 µs steps, but too many: the message says so, not that
     // it is off the grid.
+    assert_eq!(base_dt(), 2e-5, "the times below are chosen for 20 µs steps");
     let msg = invalid(&set(BASE, "[run]", "t_end", "1e10"));
     assert!(msg.contains("MAX_STEPS") && !msg.contains("whole number"), "{msg}");
-    // Near the bound, the rounding of t_end/dt is not taken for an off-grid time …
-    let near = "10000.0";
+    // Near the bound (2e9 steps of 20 µs), the rounding of t_end/dt is not taken for an
+    // off-grid time …
+    let near = "40000.0";
     let text = set(&set(BASE, "[run]", "t_end", near), "[run]", "record_every", "1000");
     assert_eq!(valid(&text).steps(), 2_000_000_000);
-    // … and a time off the grid says by how much.
-    let off = set(&text, "[run]", "t_end", "10000.0000025");
+    // … and a time off the grid (by half a step, 10 µs) says by how much.
+    let off = set(&text, "[run]", "t_end", "40000.00001");
     rejects(
         &off,
         &[
-            "run.t_end = 10000.0000025:",
+            "run.t_end = 40000.00001:",
             "whole number of steps",
             "5.0e-1 of a step off the grid",
         ],
@@ -170,7 +184,8 @@ fn whole_number_of_steps_message_does_not_contradict_itself() {
 
 #[test]
 fn rows_a_run_records_are_bounded() {
-    let long = set(BASE, "[run]", "t_end", "100.0");
+    // 400 s: 2e7 steps of 20 µs.
+    let long = set(BASE, "[run]", "t_end", "400.0");
     rejects(
         &long,
         &[
@@ -180,13 +195,15 @@ fn rows_a_run_records_are_bounded() {
             "allowed: record_every ≥ 3",
         ],
     );
-    valid(&set(&long, "[run]", "record_every", "3"));
+    assert_eq!(valid(&set(&long, "[run]", "record_every", "3")).steps(), 20_000_000);
 }
 
 #[test]
 fn rows_a_study_instance_replay_records_are_bounded() {
     let dir = tempfile::tempdir().unwrap();
-    let sc = write(dir.path(), "seam.toml", &set(SEAM, "[study]", "t_to", "100.0"));
+    // A window to 400 s: 2e7 steps of 20 µs.
+    assert_eq!(valid(SEAM).run().dt, 2e-5);
+    let sc = write(dir.path(), "seam.toml", &set(SEAM, "[study]", "t_to", "400.0"));
     let out = dir.path().join("out");
     refused_by_binary(
         &["run", &sc, "--out", out.to_str().unwrap(), "--study-instance", "0"],

@@ -136,7 +136,7 @@ fn least_compression(d: &Design, steps: u64) -> f64 {
     let mut it = drumdrive::backends::cpu::Integrator::new(&p, drumdrive::model::initial::loaded(&p).unwrap());
     let mut least = f64::INFINITY;
     for _ in 0..steps {
-        it.step().unwrap();
+        it.step(&mut |_| {}).unwrap();
         let e = it.eval();
         for m in e.sp[..p.planets].iter().chain(&e.pr[..p.planets]) {
             least = least.min(m.compression);
@@ -209,7 +209,7 @@ fn item4_an_instance_beyond_its_own_rk4_limit_is_invalid_with_the_rule() {
     let n = 40;
     let text = seam_study(
         n,
-        "\"planetary.k_sp\" = { dist = \"uniform\", min = 1e9, max = 1e12 }",
+        "\"planetary.k_sp\" = { dist = \"uniform\", min = 1e9, max = 1e11 }",
         "",
         0.03,
     );
@@ -223,24 +223,29 @@ fn item4_an_instance_beyond_its_own_rk4_limit_is_invalid_with_the_rule() {
     let mut n_invalid = 0;
     for i in 0..n as usize {
         // The RK4 limit is 1.88 µs at k_sp = 4.9e12 N/m (the issue) and scales about as
-        // 1/√k_sp: 5 µs is exceeded above about 7e11 N/m. Well clear of the edge both ways:
-        if k_sp[i] > 9e11 {
+        // 1/√k_sp: the seam's 20 µs is exceeded above about 4.4e10 N/m (20.9 µs at 4e10,
+        // 19.7 µs at 4.5e10). Well clear of the edge both ways:
+        if k_sp[i] > 6e10 {
             assert_eq!(fate[i], "invalid", "instance {i}, k_sp {:e}", k_sp[i]);
             let why = reason[i].as_deref().unwrap();
             assert!(
-                why.starts_with("run.dt = 0.000005: above the largest stable RK4 step"),
+                why.starts_with("run.dt = 0.00002: above the largest stable RK4 step"),
                 "{why}"
             );
             assert!(invalid[i] && peak[i].is_none());
             n_invalid += 1;
         }
-        if k_sp[i] < 2e11 {
+        if k_sp[i] < 3e10 {
             assert_eq!(fate[i], "completed", "instance {i}, k_sp {:e}", k_sp[i]);
             assert!(reason[i].is_none() && peak[i].is_some());
         }
     }
     let counted = fate.iter().filter(|f| *f == "invalid").count();
     assert!(n_invalid >= 1 && counted >= n_invalid, "{counted} invalid of {n}");
+    assert!(
+        k_sp.iter().any(|&k| k < 3e10),
+        "some instance is clear below the limit: {k_sp:?}"
+    );
     assert!(stdout.contains(&format!("{counted} invalid")), "{stdout}");
     assert!(
         stderr.contains(&format!("warning: {counted} of {n} instances")) && stderr.contains("the commonest: run.dt"),
@@ -355,8 +360,11 @@ fn item5_a_diverged_instance_keeps_its_stall_and_separations_in_its_row() {
     let row = read_table(&file).unwrap();
     assert_eq!(row.opt_i64_column("separations_sp").unwrap(), [Some(3)]);
     assert_eq!(row.bool_column("stalled").unwrap(), [true]);
-    assert_eq!(row.opt_f64_column("stall_time_s").unwrap(), [Some(8000.0 * 5e-6)]);
-    assert_eq!(row.opt_f64_column("diverged_time_s").unwrap(), [Some(9000.0 * 5e-6)]);
+    assert_eq!(row.opt_f64_column("stall_time_s").unwrap(), [Some(8000.0 * params.dt)]);
+    assert_eq!(
+        row.opt_f64_column("diverged_time_s").unwrap(),
+        [Some(9000.0 * params.dt)]
+    );
     assert_eq!(
         row.opt_f64_column("peak_sp_force_n").unwrap(),
         [None],
@@ -368,9 +376,9 @@ fn item5_a_diverged_instance_keeps_its_stall_and_separations_in_its_row() {
 #[test]
 fn item6_a_step_above_the_recommended_step_warns() {
     let dir = tempfile::tempdir().unwrap();
-    // 20 µs: under the 84 µs limit, above the recommended 5.2 µs.
+    // 40 µs: under the 84 µs limit, above the recommended 20.6 µs.
     let text = include_str!("../scenarios/paper-dynamic.toml")
-        .replace("dt = 5.0e-6 ", "dt = 2.0e-5 ")
+        .replace("dt = 2.0e-5 ", "dt = 4.0e-5 ")
         .replace("t_end = 2.0 ", "t_end = 0.02 ");
     let path = dir.path().join("coarse.toml");
     std::fs::write(&path, text).unwrap();
@@ -378,10 +386,10 @@ fn item6_a_step_above_the_recommended_step_warns() {
     let r = drumdrive_ok(&["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert!(
-        stderr.contains("warning: ") && stderr.contains("run.dt = 0.00002 s is above the recommended step 5.159e-6 s"),
+        stderr.contains("warning: ") && stderr.contains("run.dt = 0.00004 s is above the recommended step 2.063e-5 s"),
         "{stderr}"
     );
-    // The shipped 5 µs does not warn.
+    // The shipped 20 µs does not warn.
     let text = include_str!("../scenarios/paper-dynamic.toml").replace("t_end = 2.0 ", "t_end = 0.02 ");
     std::fs::write(&path, text).unwrap();
     let r = drumdrive_ok(&["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--force"]);

@@ -178,9 +178,9 @@ fn baseline_dt_limits_and_mesh_frequency() {
     let p = baseline();
     let l = dt_limits(&p);
     assert!((l.max_stable_s / 84e-6 - 1.0).abs() < 0.02, "{l:?}");
-    assert!((l.recommended_s / 5.2e-6 - 1.0).abs() < 0.02, "{l:?}");
+    assert!((l.recommended_s / 20.635e-6 - 1.0).abs() < 1e-4, "{l:?}");
     assert!((l.max_stable_s * l.omega_max_stiffest - 2.0 * 2f64.sqrt()).abs() < 1e-12);
-    assert!((l.recommended_s * 40.0 * l.f_max_mean_hz - 1.0).abs() < 1e-12);
+    assert!((l.recommended_s * 10.0 * l.f_max_mean_hz - 1.0).abs() < 1e-12);
     let f = mesh_frequency_hz(&p).expect("loaded steady state");
     assert_eq!(rounded(f, 1), 36.4, "{f}");
 

@@ -113,9 +113,9 @@ fn kloss_defaults_to_the_circuit_breakdown_point() {
     };
     assert_eq!((mk, sk), (c.breakdown_torque(), c.breakdown_slip()));
     let law = SteadyLaw::Kloss { mk, sk };
-    assert!(rel(law.torque(sk, 0.0).0, mk) < 1e-12);
-    assert!(rel(law.torque(-sk, 0.0).0, -mk) < 1e-12, "odd in s");
-    assert_eq!(law.torque(0.0, 0.0).0, 0.0);
+    assert!(rel(law.torque(sk, 0.0, None).0, mk) < 1e-12);
+    assert!(rel(law.torque(-sk, 0.0, None).0, -mk) < 1e-12, "odd in s");
+    assert_eq!(law.torque(0.0, 0.0, None).0, 0.0);
     assert!(!motor.has_currents);
 }
 
@@ -131,12 +131,15 @@ fn table_interpolates_linearly_and_reports_speeds_outside_it() {
     let MotorLaw::Steady(law) = &motor.law else {
         panic!("steady law")
     };
-    assert_eq!(law.torque(0.0, 145.0), (3500.0, None));
-    assert_eq!(law.torque(0.0, 150.0), (3000.0, None));
-    assert!((law.torque(0.0, 153.5).0 - 1500.0).abs() < 1e-9);
-    let (_, outside) = law.torque(0.0, 157.5);
+    assert_eq!(law.torque(0.0, 145.0, None), (3500.0, None, 1, false));
+    // Held on the interval below 150 rad/s, the line extends past its breakpoint and says so.
+    assert_eq!(law.torque(0.0, 151.0, Some(1)), (2900.0, None, 1, true));
+    assert_eq!(law.torque(0.0, 151.0, None).2, 2);
+    assert_eq!(law.torque(0.0, 150.0, None).0, 3000.0);
+    assert!((law.torque(0.0, 153.5, None).0 - 1500.0).abs() < 1e-9);
+    let (_, outside, ..) = law.torque(0.0, 157.5, None);
     assert_eq!(outside.map(|o| o.speed), Some(157.5));
-    let (_, outside) = law.torque(0.0, 139.0);
+    let (_, outside, ..) = law.torque(0.0, 139.0, None);
     assert_eq!(outside.map(|o| o.speed), Some(139.0));
     // Its breakdown slip is at its largest torque (140 rad/s).
     assert!(rel(motor.sk, (motor.circuit.omega_s - 140.0) / motor.circuit.omega_s) < 1e-12);

@@ -141,14 +141,14 @@ fn naive_absolute_f32(p64: &Params<f64>, steps: u64) -> Figures {
     let mut sum_speed = 0f64;
     for n in 0..steps as i64 {
         let add = |k: &[f32], h: f32| y.iter().zip(k).map(|(a, b)| a + h * b).collect::<Vec<f32>>();
-        let (k1, _, _) = rhs(&y, StageTime::at_step(n));
-        let (k2, _, _) = rhs(&add(&k1, dt / 2.0), StageTime::mid_step(n));
-        let (k3, _, _) = rhs(&add(&k2, dt / 2.0), StageTime::mid_step(n));
-        let (k4, _, _) = rhs(&add(&k3, dt), StageTime::at_step(n + 1));
+        let (k1, _, _) = rhs(&y, StageTime::new(n, 0.0, 0.5));
+        let (k2, _, _) = rhs(&add(&k1, dt / 2.0), StageTime::new(n, 0.5, 0.5));
+        let (k3, _, _) = rhs(&add(&k2, dt / 2.0), StageTime::new(n, 0.5, 0.5));
+        let (k4, _, _) = rhs(&add(&k3, dt), StageTime::new(n, 1.0, 0.5));
         for i in 0..dim {
             y[i] += dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
-        let (_, force, speed) = rhs(&y, StageTime::at_step(n + 1));
+        let (_, force, speed) = rhs(&y, StageTime::new(n, 1.0, 0.5));
         let k = n + 1;
         if k >= window.n_pre && k < window.n_from {
             sum += force as f64;

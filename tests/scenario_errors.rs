@@ -113,9 +113,9 @@ fn shipped_scenarios_parse_and_validate() {
     for name in SHIPPED {
         let path = scenario_path(name);
         let s = Scenario::from_path(&path).unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(s.steps(), 400_000, "{name}");
+        assert_eq!(s.steps(), 100_000, "{name}");
         assert_eq!(s.run().record_every, 1, "{name}");
-        assert_eq!(s.run().dt, 5e-6, "{name}");
+        assert_eq!(s.run().dt, 2e-5, "{name}");
         assert_eq!(s.text(), std::fs::read_to_string(&path).unwrap(), "{name}");
         assert_eq!(s.origin(), path.display().to_string());
         let d = s.design();
@@ -123,7 +123,7 @@ fn shipped_scenarios_parse_and_validate() {
         assert_eq!(d.planetary.eps_pr, Some(1.95));
         assert_eq!(d.load.pulse.len(), 1);
         let p = s.params();
-        assert_eq!(p.dt, 5e-6);
+        assert_eq!(p.dt, 2e-5);
         assert!(p.steady_motor_speed.is_some());
     }
 }
@@ -158,7 +158,7 @@ fn paper_dynamic_is_the_model_md_baseline() {
     let s = Scenario::from_path(&scenario_path("paper-dynamic.toml")).unwrap();
     assert_eq!(s.design(), common::baseline_design());
     let run = s.run();
-    assert_eq!((run.t_end, run.dt, run.start), (2.0, 5e-6, Start::Synchronous));
+    assert_eq!((run.t_end, run.dt, run.start), (2.0, 2e-5, Start::Synchronous));
 }
 
 #[test]
@@ -660,16 +660,16 @@ fn record_every_at_least_one() {
 #[test]
 fn t_end_on_the_step_grid() {
     rejects(
-        &base_with(&[("[run]", "t_end", "2.0000025")]),
+        &base_with(&[("[run]", "t_end", "2.00001")]),
         &[
-            "run.t_end = 2.0000025:",
-            "whole number of steps dt = 0.000005 s",
-            "400000.5",
+            "run.t_end = 2.00001:",
+            "whole number of steps dt = 0.00002 s",
+            "100000.5",
         ],
     );
     assert_eq!(
         valid(&base_with(&[("[run]", "t_end", "2.000000000001")])).steps(),
-        400_000
+        100_000
     );
     assert_eq!(
         valid(&base_with(&[("[run]", "t_end", "0.1"), ("[run]", "dt", "1.0e-5")])).steps(),

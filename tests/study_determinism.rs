@@ -350,11 +350,13 @@ t_to = 0.04
     use drumdrive::stats::window::Window;
     let s = Scenario::from_path(Path::new(&sc)).unwrap();
     let p = s.params();
-    let w = Window::new(4000, 8000, p.dt);
+    // The study's window 0.02–0.04 s on the scenario's grid (1000–2000 steps at 20 µs).
+    let (from, to) = ((0.02 / p.dt).round() as i64, (0.04 / p.dt).round() as i64);
+    let w = Window::new(from, to, p.dt);
     let case = SeriesCase {
         params: p.clone(),
         initial: initial_state(&p, s.run().start).unwrap(),
-        steps: 8000,
+        steps: to as u64,
         record_every: None,
         window: w,
         max_compression: 1e-3,

@@ -170,7 +170,8 @@ fn the_seam_scenario_parses_with_its_study() {
         ]
     );
     let how = p.integration();
-    assert_eq!((how.window.n_from, how.window.n_to, how.dt), (20_000, 220_000, 5e-6));
+    // 0.1 s and 1.1 s on the 20 µs grid.
+    assert_eq!((how.window.n_from, how.window.n_to, how.dt), (5_000, 55_000, 2e-5));
     assert_eq!(how.max_compression, 1e-3);
 }
 
@@ -491,7 +492,7 @@ fn t_to_must_be_above_t_from() {
 fn t_from_must_be_on_the_step_grid() {
     rejects_study(
         &minimal_with("t_from", "0.1000001"),
-        &["study.t_from = 0.1000001", "whole number of steps dt = 0.000005 s"],
+        &["study.t_from = 0.1000001", "whole number of steps dt = 0.00002 s"],
     );
 }
 
@@ -506,7 +507,7 @@ fn t_to_must_be_on_the_step_grid() {
 #[test]
 fn a_window_on_the_grid_within_tolerance_is_accepted() {
     let s = valid(&minimal_with("t_to", "0.20000000000001"));
-    assert_eq!(plan(&s).integration().window.n_to, 40_000);
+    assert_eq!(plan(&s).integration().window.n_to, 10_000);
 }
 
 #[test]

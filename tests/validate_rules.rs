@@ -17,6 +17,7 @@ fn record(peak: f64) -> StatRecord {
         Some(Extreme {
             value: v,
             step: 10,
+            frac: 0.0,
             index: 0,
         })
     };
@@ -37,6 +38,7 @@ fn record(peak: f64) -> StatRecord {
         separations_sp: 0,
         separations_pr: 0,
         stall_step: None,
+        limited_steps: 0,
     }
 }
 
@@ -72,20 +74,20 @@ fn line_for(gpu_peak: impl Fn(usize) -> f64) -> (bool, u64, u64) {
 
 #[test]
 fn within_tolerance_passes_and_beyond_fails() {
-    // Allowed: 1 % of 2e5 + 100 N = 2100 N.
-    assert_eq!(line_for(|_| 2e5 + 2000.0), (true, 0, 0));
+    // Allowed: 2e-4 of 2e5 + 10 N = 50 N (`PEAK_FORCE_F32`).
+    assert_eq!(line_for(|_| 2e5 + 45.0), (true, 0, 0));
     assert_eq!(
-        line_for(|i| if i < 2 { 2e5 + 3000.0 } else { 2e5 }),
+        line_for(|i| if i < 2 { 2e5 + 80.0 } else { 2e5 }),
         (true, 2, 0),
         "1 % may be beyond"
     );
     assert_eq!(
-        line_for(|i| if i < 3 { 2e5 + 3000.0 } else { 2e5 }),
+        line_for(|i| if i < 3 { 2e5 + 80.0 } else { 2e5 }),
         (false, 3, 0),
         "more than 1 % beyond"
     );
     assert_eq!(
-        line_for(|i| if i == 0 { 2e5 + 11_000.0 } else { 2e5 }),
+        line_for(|i| if i == 0 { 2e5 + 300.0 } else { 2e5 }),
         (false, 1, 1),
         "one beyond 5×"
     );

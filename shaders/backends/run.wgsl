@@ -1,11 +1,13 @@
 // CPU twin: src/backends/cpu/run.rs — the entry point, which does for a bounded number of
-// steps what `Integrator::step` and `integrate_series` do on the CPU: step, test for
-// divergence, record the statistics and, when the chunk asks for them, the fatigue counts
-// (and the rows of a time series), stop at a stall.
+// steps what `Integrator::step` and `integrate_series` do on the CPU: step (in sub-steps,
+// with the dense-output extremes), test for divergence, record the statistics and, when the
+// chunk asks for them, the fatigue counts (and the rows of a time series), stop at a stall.
 //
-// The first stage of a step is the evaluation at its start, made at one place in the loop for
-// every state, also the first of a dispatch: it is recomputed from the stored state, so the
-// result does not depend on where a dispatch ends.
+// The first stage of a step is the evaluation at its start on the state's own branches: the
+// step before returns it, and the first of a dispatch is recomputed from the stored state,
+// which gives the same bits (a state that has left no held branch has its natural branches),
+// so the result does not depend on where a dispatch ends. The refinement's previous piece is
+// kept in `crests` between dispatches for the same reason.
 //
 // Loop budget: lavapipe silently ends every loop of an invocation after 65 535 passes counted
 // over all its loops. The host sizes `steps_per_dispatch` from the worst-case passes per step
@@ -110,6 +112,7 @@ fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
     }
     let p = instances[i];
     var acc = accumulators[i];
+    var crest = crests[i];
     var fa: FatigueAcc;
     if (FATIGUE) {
         fa = fatigue[i];
@@ -119,11 +122,12 @@ fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
     var n = n0;
     var y = st.y;
     var phase = st.phase;
-    var cursor = st.pulse_cursor;
+    var cursor = advance_cursor(p.load, st.pulse_cursor, n);
     var status = RUNNING;
+    var none: Branches;
+    let hold = real(0.5) * next_corner(p.load, cursor, i32(n), real(0));
+    var k1 = evaluate(p, phase.cycles, y, stage_time(i32(n), real(0), hold), cursor, none, true);
     loop {
-        cursor = advance_cursor(p.load, cursor, n);
-        let k1 = evaluate(p, phase.cycles, y, StageTime(i32(n), real(0)), cursor);
         // State n is new unless it ended the previous dispatch.
         if (n > n0 || n == 0u) {
             if (compression_exceeded(p, k1)) {
@@ -146,7 +150,7 @@ fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
         if (n >= goal) {
             break;
         }
-        let next = rk4_step(p, phase, y, n, k1, cursor);
+        let next = advance_step(p, phase, y, n, k1, cursor, &crest, &acc, control.window);
         n += 1u;
         if (state_nonfinite(next.y)) {
             status = DIVERGED;
@@ -154,6 +158,9 @@ fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
         }
         y = next.y;
         phase = next.phase;
+        st.limited_steps += next.limited;
+        cursor = advance_cursor(p.load, cursor, n);
+        k1 = next.eval;
     }
     let complete = budget_probe();
     st.y = y;
@@ -171,6 +178,7 @@ fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
     }
     states[i] = st;
     accumulators[i] = acc;
+    crests[i] = crest;
     if (FATIGUE) {
         fatigue[i] = fa;
     }

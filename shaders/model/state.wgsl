@@ -90,6 +90,8 @@ struct InstanceState {
     // When SHORT: steps completed and asked in dispatch `dispatches − 1`.
     short_completed: u32,
     short_expected: u32,
+    // Steps that needed more than MAX_EVENT_SPLITS exits (issue 11 item 1).
+    limited_steps: u32,
     // Fills the struct to a multiple of the vec4 alignment in both precisions.
-    pad: array<u32, 7>,
+    pad: array<u32, 6>,
 }

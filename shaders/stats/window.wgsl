@@ -12,13 +12,15 @@ struct Window {
     pad: u32,
 }
 
-/// A running maximum or minimum keeping the first step reaching it; `Extreme`.
+/// A running maximum or minimum keeping the first time reaching it; `Extreme`.
 struct Extreme {
     value: real,
     // NONE (a step index no run reaches): no value yet.
     step: u32,
     // Planet (0-based) for mesh forces, 0 otherwise.
     index: u32,
+    // Fraction of a step past `step` (0 on the grid).
+    frac: real,
 }
 
 /// Sums over the steady reference of each quantity's deviation from its reference; `Steady`.
@@ -68,8 +70,13 @@ struct Accumulator {
 /// `slot` with `value` at `step` if it is the first value or exceeds the kept one;
 /// `Extreme::offer_max`.
 fn offer_max(slot: Extreme, value: real, step: u32, index: u32) -> Extreme {
+    return offer_max_at(slot, value, step, real(0), index);
+}
+
+/// `offer_max` at fraction `frac` of a step past `step`.
+fn offer_max_at(slot: Extreme, value: real, step: u32, frac: real, index: u32) -> Extreme {
     if (slot.step == NONE || value > slot.value) {
-        return Extreme(value, step, index);
+        return Extreme(value, step, index, frac);
     }
     return slot;
 }
@@ -83,9 +90,95 @@ fn lowers(slot: Extreme, value: real) -> bool {
 /// `Extreme::offer_min`.
 fn offer_min(slot: Extreme, value: real, step: u32) -> Extreme {
     if (lowers(slot, value)) {
-        return Extreme(value, step, 0u);
+        return Extreme(value, step, 0u, real(0));
     }
     return slot;
+}
+
+// The window extremes the dense output refines; `Quantity` (the mesh forces with a planet).
+const Q_SP_FORCE: u32 = 0u;
+const Q_PR_FORCE: u32 = 1u;
+const Q_MOTOR_SPEED: u32 = 2u;
+const Q_DRUM_SPEED: u32 = 3u;
+const Q_MOTOR_TORQUE: u32 = 4u;
+const Q_SUN_TORQUE: u32 = 5u;
+const Q_CURRENT_AMP: u32 = 6u;
+const Q_ISD: u32 = 7u;
+
+/// Offers `value` of quantity `q` (planet `k` for mesh forces; speeds as deviations from the
+/// reference) at fraction `frac` of a step past state `n`, found on the dense output: it
+/// counts when it lies in the window; `InstanceStats::offer`.
+fn offer(acc: ptr<function, Accumulator>, w: Window, q: u32, k: u32, value: real, n: u32, frac: real) {
+    // n + frac in [n_from, n_to], compared on the integer step first (no large float).
+    let before = n + 1u < w.n_from || (n + 1u == w.n_from && frac < real(1));
+    let after = n > w.n_to || (n == w.n_to && frac > real(0));
+    if (before || after) {
+        return;
+    }
+    switch q {
+        case Q_SP_FORCE: {
+            (*acc).peak_sp = offer_max_at((*acc).peak_sp, value, n, frac, k);
+        }
+        case Q_PR_FORCE: {
+            (*acc).peak_pr = offer_max_at((*acc).peak_pr, value, n, frac, k);
+        }
+        case Q_MOTOR_SPEED: {
+            if (lowers((*acc).min_motor_speed, value)) {
+                (*acc).min_motor_speed = Extreme(value, n, 0u, frac);
+                (*acc).recovery_step = NONE;
+            }
+        }
+        case Q_DRUM_SPEED: {
+            if (lowers((*acc).min_drum_speed, value)) {
+                (*acc).min_drum_speed = Extreme(value, n, 0u, frac);
+            }
+        }
+        case Q_MOTOR_TORQUE: {
+            (*acc).peak_motor_torque = offer_max_at((*acc).peak_motor_torque, value, n, frac, 0u);
+        }
+        case Q_SUN_TORQUE: {
+            (*acc).peak_sun_torque = offer_max_at((*acc).peak_sun_torque, value, n, frac, 0u);
+        }
+        case Q_CURRENT_AMP: {
+            (*acc).peak_current_amp = offer_max_at((*acc).peak_current_amp, value, n, frac, 0u);
+        }
+        default: {
+            (*acc).peak_isd = offer_max_at((*acc).peak_isd, value, n, frac, 0u);
+        }
+    }
+}
+
+/// The running extreme quantity `q` feeds: `(value, 1)`, or `(0, 0)` before any;
+/// `InstanceStats::current`.
+fn current(acc: Accumulator, q: u32) -> vec2<real> {
+    var e: Extreme;
+    switch q {
+        case Q_SP_FORCE: {
+            e = acc.peak_sp;
+        }
+        case Q_PR_FORCE: {
+            e = acc.peak_pr;
+        }
+        case Q_MOTOR_SPEED: {
+            e = acc.min_motor_speed;
+        }
+        case Q_DRUM_SPEED: {
+            e = acc.min_drum_speed;
+        }
+        case Q_MOTOR_TORQUE: {
+            e = acc.peak_motor_torque;
+        }
+        case Q_SUN_TORQUE: {
+            e = acc.peak_sun_torque;
+        }
+        case Q_CURRENT_AMP: {
+            e = acc.peak_current_amp;
+        }
+        default: {
+            e = acc.peak_isd;
+        }
+    }
+    return select(vec2<real>(e.value, real(1)), vec2<real>(real(0), real(0)), e.step == NONE);
 }
 
 /// Adds one state's deviations to the steady sums; `Steady::add`.
@@ -155,7 +248,7 @@ fn record(acc: Accumulator, w: Window, n: u32, o: Observed, e: Eval, p: Instance
     }
     let speed = o.motor_speed - p.reference.motor_speed;
     if (lowers(a.min_motor_speed, speed)) {
-        a.min_motor_speed = Extreme(speed, n, 0u);
+        a.min_motor_speed = Extreme(speed, n, 0u, real(0));
         a.recovery_step = NONE;
     } else if (a.recovery_step == NONE && a.steady_count > 0u) {
         let reference = a.steady.motor_speed / real(a.steady_count);

@@ -6,7 +6,7 @@ use crate::backends::cpu::CpuBackend;
 use crate::backends::{select, Backend, BackendChoice, BackendKind};
 use crate::integration::Precision;
 use crate::output::parquet::write_table;
-use crate::study::compare::{compare_backends, report, table, ValidateError};
+use crate::study::compare::{compare_backends, limited_report, report, table, ValidateError};
 use crate::study::execute::study_scenario;
 use crate::study::plan::StudyPlan;
 use std::path::Path;
@@ -55,6 +55,7 @@ pub fn validate_on(scenario: &Path, instances: u64, candidate: &dyn Backend, out
         device.join(", ")
     );
     println!("{}", report(&v.lines));
+    println!("{}", limited_report(&v));
     if let Some(path) = out {
         if let Err(e) = write_table(path, table(&v.lines), &[], true) {
             return fail(&e, 1);

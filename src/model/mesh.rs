@@ -205,9 +205,186 @@ pub struct MeshPosition<T> {
     pub offset2: i64,
 }
 
+/// The contact side a pair (or, in the mean-stiffness variant, the mesh) is held on over a
+/// sub-step (MODEL.md §10, issue 11 item 1), as the `u8` both backends store.
+pub mod side {
+    /// `δj + b ≥ 0` and `δj ≤ 0`: no force.
+    pub const FREE: u8 = 0;
+    /// `δj > 0` and `k·δj + c·δ̇ > 0`: force `k·δj + c·δ̇`.
+    pub const FRONT: u8 = 1;
+    /// `δj > 0` and `k·δj + c·δ̇ ≤ 0`: the clamp `max(0, ·)` holds the force at 0.
+    pub const FRONT_CLAMPED: u8 = 2;
+    /// Backlash `b`, `δj + b < 0` and `k·(δj + b) + c·δ̇ < 0`: force `k·(δj + b) + c·δ̇`.
+    pub const BACK: u8 = 3;
+    /// Backlash, `δj + b < 0` and `k·(δj + b) + c·δ̇ ≥ 0`: held at 0.
+    pub const BACK_CLAMPED: u8 = 4;
+}
+
+/// The branch of one mesh's piecewise-smooth force law, held over a sub-step (MODEL.md §10):
+/// the cycle whose teeth are in mesh, the segment `[lo, hi)` of the mesh position's fraction
+/// between two consecutive instants where a pair enters or leaves the zone or passes a
+/// tip-relief corner, and each pair's contact side. Within a segment the pairs in the zone
+/// and their relief ramps are fixed, so the stiffness is one polynomial in the position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshBranch<T> {
+    pub cycle: i64,
+    pub lo: T,
+    pub hi: T,
+    /// [`side`] of pair j; in the mean-stiffness variant entry 0 is the mesh's.
+    pub sides: [u8; MAX_PAIRS],
+}
+
+/// Bits of a mesh's exit mask: which held branch the state has left (issue 11 item 1).
+pub mod exit {
+    /// The position's fraction reached `hi` (a pair enters the zone or passes a corner).
+    pub const UP: u16 = 1;
+    /// The position's fraction fell below `lo`.
+    pub const DOWN: u16 = 2;
+    /// Pair j's contact test (`δj` through 0, or with backlash `δj + b`): bit `4 << 2j`.
+    pub const fn side(j: usize) -> u16 {
+        4 << (2 * j)
+    }
+    /// Pair j's clamp (or, for a free pair with backlash, `δj + b` through 0): `8 << 2j`.
+    pub const fn clamp(j: usize) -> u16 {
+        8 << (2 * j)
+    }
+}
+
+impl<T: Real> MeshLaw<T> {
+    /// Where in `[0, 1)` of the position's fraction the pieces of the force law meet: 0, 1,
+    /// and for each pair j the zone exit `ε − j` and the relief corners `ξr·ε − j`,
+    /// `(1 − ξr)·ε − j` that fall inside (MODEL.md §2). Passed to `f` one by one.
+    #[inline]
+    fn for_each_break(&self, mut f: impl FnMut(T)) {
+        f(T::zero());
+        f(T::one());
+        for j in 0..self.pairs {
+            let jj = T::of(j as f64);
+            f(self.eps - jj);
+            if self.relief > T::zero() {
+                f(self.relief * self.eps - jj);
+                f((T::one() - self.relief) * self.eps - jj);
+            }
+        }
+    }
+
+    /// The segment `[lo, hi)` with `lo ≤ x < hi`, for `x` in `[0, 1)`.
+    #[inline]
+    pub fn segment_at(&self, x: T) -> (T, T) {
+        let (mut lo, mut hi) = (T::zero(), T::one());
+        self.for_each_break(|b| {
+            if b <= x && b > lo {
+                lo = b;
+            }
+            if b > x && b < hi {
+                hi = b;
+            }
+        });
+        (lo, hi)
+    }
+
+    /// Whether pair j is in the zone on a segment whose midpoint is `mid`, and its relief ramp
+    /// there: `Some(true)` rising `ξ/ξr`, `Some(false)` falling `(1 − ξ)/ξr`, `None` flat.
+    #[inline(always)]
+    fn pair_shape(&self, mid: T, j: usize) -> (bool, Option<bool>) {
+        let xm = (mid + T::of(j as f64)) * self.inv_eps;
+        if xm >= T::one() {
+            return (false, None);
+        }
+        if self.relief <= T::zero() {
+            return (true, None);
+        }
+        if xm < self.relief {
+            (true, Some(true))
+        } else if xm > T::one() - self.relief {
+            (true, Some(false))
+        } else {
+            (true, None)
+        }
+    }
+
+    /// Single-pair stiffness on a held relief ramp (see [`MeshLaw::pair_stiffness`]).
+    #[inline(always)]
+    fn pair_stiffness_on(&self, xi: T, ramp: Option<bool>) -> T {
+        let one = T::one();
+        let x = T::of(2.0) * xi - one;
+        let k = self.k_hat * (one - self.shape_a * x * x);
+        match ramp {
+            Some(true) => k * (xi / self.relief),
+            Some(false) => k * ((one - xi) / self.relief),
+            None => k,
+        }
+    }
+}
+
+/// How a mesh evaluation chooses its branch: all of it from the state (at a grid point or
+/// after an event), or all of it held.
+#[derive(Debug, Clone, Copy)]
+pub enum Hold<'a, T> {
+    Natural,
+    Held(&'a MeshBranch<T>),
+}
+
+/// A mesh evaluated on a branch: its state, the branch, and the exit mask ([`exit`]) of the
+/// held branches this state has left (always 0 for a natural evaluation).
+#[derive(Debug, Clone, Copy)]
+pub struct MeshEval<T> {
+    pub state: MeshState<T>,
+    pub branch: MeshBranch<T>,
+    pub exits: u16,
+}
+
+/// The contact side the state is on (`contact_force`'s branches).
+#[inline(always)]
+fn natural_side<T: Real>(d: T, front: T, back: T, backlash: bool, b: T) -> u8 {
+    let zero = T::zero();
+    if d > zero {
+        if front > zero {
+            side::FRONT
+        } else {
+            side::FRONT_CLAMPED
+        }
+    } else if backlash && d + b < zero {
+        if back < zero {
+            side::BACK
+        } else {
+            side::BACK_CLAMPED
+        }
+    } else {
+        side::FREE
+    }
+}
+
+/// The two exit functions of a contact held on `held` (issue 11 item 1), each `(g, left)`:
+/// `g` is continuous in the state and the branch is left when `left` holds; the tests are
+/// exactly the negations of `natural_side`'s, so a state that has left no branch has its
+/// natural branches. `front = k·d + c·δ̇`, `back = k·(d + b) + c·δ̇`.
+#[inline(always)]
+pub fn side_exits<T: Real>(held: u8, d: T, front: T, back: T, backlash: bool, b: T) -> [(T, bool); 2] {
+    let zero = T::zero();
+    match held {
+        side::FRONT => [(-d, d <= zero), (-front, front <= zero)],
+        side::FRONT_CLAMPED => [(-d, d <= zero), (front, front > zero)],
+        side::BACK => [(d + b, d + b >= zero), (back, back >= zero)],
+        side::BACK_CLAMPED => [(d + b, d + b >= zero), (-back, back < zero)],
+        _ => [(d, d > zero), (-(d + b), backlash && d + b < zero)],
+    }
+}
+
+/// Force of a contact held on side `s` (MODEL.md §2): `k·d + c·δ̇` in front contact,
+/// `k·(d + b) + c·δ̇` in back contact, else zero.
+#[inline(always)]
+fn force_on<T: Real>(s: u8, front: T, back: T) -> T {
+    match s {
+        side::FRONT => front,
+        side::BACK => back,
+        _ => T::zero(),
+    }
+}
+
 /// Evaluates one mesh (MODEL.md §2): pairs `j = 0 … ceil(ε) − 1` at `ξj = (frac(u) + j)/ε`,
 /// pair `j` carrying tooth `(floor(u) − j + offset) mod z` of each gear; `teeth1`, `teeth2`
-/// are the two gears' error records as they enter this mesh.
+/// are the two gears' error records as they enter this mesh. The branch is the state's own.
 #[inline]
 pub fn evaluate<T: Real>(
     law: &MeshLaw<T>,
@@ -217,75 +394,185 @@ pub fn evaluate<T: Real>(
     delta: T,
     delta_rate: T,
 ) -> MeshState<T> {
-    let fl = pos.small.floor();
-    let frac = pos.small - fl;
-    // A non-finite or runaway state (a stage of a diverging step) has no meaningful cycle:
-    // it takes 0 and wraps instead of panicking, the step's state is non-finite or its
-    // compression beyond the bound, and the instance ends as diverged (issue 10 item 1).
-    let cycle = pos.phi_int.wrapping_add(fl.to_i64().unwrap_or(0));
-    let two_pi = T::TAU();
+    evaluate_on(law, pos, teeth1, teeth2, delta, delta_rate, Hold::Natural).state
+}
+
+/// [`evaluate`] on a branch (MODEL.md §10, issue 11 item 1). Held, the position's fraction is
+/// `u − cycle` (it may leave `[0, 1)` by a little), the pairs in the zone, their relief ramps
+/// and contact sides are the branch's, and the exit mask says which of them the state has
+/// left. Natural, the branch is found from the state first: a state that has left no held
+/// branch gives the same bits either way.
+#[inline]
+pub fn evaluate_on<T: Real>(
+    law: &MeshLaw<T>,
+    pos: &MeshPosition<T>,
+    teeth1: &[ToothError<T>],
+    teeth2: &[ToothError<T>],
+    delta: T,
+    delta_rate: T,
+    hold: Hold<'_, T>,
+) -> MeshEval<T> {
     let zero = T::zero();
-    let mut out = MeshState {
-        force: zero,
-        compression: delta,
-        pair_force: [zero; MAX_PAIRS],
-        cycle,
-        in_zone: 0,
-        contact: 0,
+    let (cycle, lo, hi) = match hold {
+        Hold::Held(b) => (b.cycle, b.lo, b.hi),
+        Hold::Natural => {
+            let fl = pos.small.floor();
+            let (lo, hi) = law.segment_at(pos.small - fl);
+            // A non-finite or runaway state (a stage of a diverging step) has no meaningful
+            // cycle: it takes 0 and wraps instead of panicking, the step's state is non-finite
+            // or its compression beyond the bound, and the instance ends as diverged (issue 10
+            // item 1).
+            (pos.phi_int.wrapping_add(fl.to_i64().unwrap_or(0)), lo, hi)
+        }
     };
+    let frac = pos.small - T::of(cycle.wrapping_sub(pos.phi_int) as f64);
+    let mid = T::of(0.5) * (lo + hi);
+    let mut out = MeshEval {
+        state: MeshState {
+            force: zero,
+            compression: delta,
+            pair_force: [zero; MAX_PAIRS],
+            cycle,
+            in_zone: 0,
+            contact: 0,
+        },
+        branch: MeshBranch {
+            cycle,
+            lo,
+            hi,
+            sides: match hold {
+                Hold::Held(b) => b.sides,
+                Hold::Natural => [side::FREE; MAX_PAIRS],
+            },
+        },
+        exits: 0,
+    };
+    if let Hold::Held(_) = hold {
+        if frac >= hi {
+            out.exits |= exit::UP;
+        }
+        if frac < lo {
+            out.exits |= exit::DOWN;
+        }
+    }
+    let (has_b, b) = (law.backlash.is_some(), law.backlash.unwrap_or(zero));
     // Mean-stiffness variant: stiffness-weighted error of the pairs in the zone.
     let (mut k_sum, mut ke_sum) = (zero, zero);
     for j in 0..law.pairs {
-        let xi = (frac + T::of(j as f64)) * law.inv_eps;
-        if xi >= T::one() {
+        let (in_zone, ramp) = law.pair_shape(mid, j);
+        if !in_zone {
             break;
         }
-        out.in_zone |= 1 << j;
+        let xi = (frac + T::of(j as f64)) * law.inv_eps;
+        out.state.in_zone |= 1 << j;
         let m = cycle.wrapping_sub(j as i64);
         let t1 = m.wrapping_add(pos.offset1).rem_euclid(teeth1.len() as i64) as usize;
         let t2 = m.wrapping_add(pos.offset2).rem_euclid(teeth2.len() as i64) as usize;
-        let (s, c) = (two_pi * xi).sin_cos();
+        let (s, c) = (T::TAU() * xi).sin_cos();
         let e = teeth1[t1].at(s, c) + teeth2[t2].at(s, c);
-        let kp = law.pair_stiffness(xi);
+        let kp = law.pair_stiffness_on(xi, ramp);
         let dj = delta - e;
         if dj > zero {
-            out.contact |= 1 << j;
+            out.state.contact |= 1 << j;
         }
         if law.mean_variant {
             k_sum += kp;
             ke_sum += kp * e;
-            out.pair_force[j] = kp;
+            out.state.pair_force[j] = kp;
         } else {
-            out.pair_force[j] = contact_force(kp, kp * law.c_over_k, dj, delta_rate, law.backlash);
-            out.force += out.pair_force[j];
+            let cp = kp * law.c_over_k;
+            let front = kp * dj + cp * delta_rate;
+            let back = kp * (dj + b) + cp * delta_rate;
+            out.exits |= contact_exits(&mut out.branch.sides[j], hold, j, dj, front, back, has_b, b);
+            out.state.pair_force[j] = force_on(out.branch.sides[j], front, back);
+            out.state.force += out.state.pair_force[j];
         }
     }
     if law.mean_variant {
-        let e_bar = ke_sum / k_sum;
-        out.force = contact_force(law.k_mean, law.c_mesh, delta - e_bar, delta_rate, law.backlash);
-        let share = out.force / k_sum;
-        for f in out.pair_force.iter_mut() {
+        let d = delta - ke_sum / k_sum;
+        let front = law.k_mean * d + law.c_mesh * delta_rate;
+        let back = law.k_mean * (d + b) + law.c_mesh * delta_rate;
+        out.exits |= contact_exits(&mut out.branch.sides[0], hold, 0, d, front, back, has_b, b);
+        out.state.force = force_on(out.branch.sides[0], front, back);
+        let share = out.state.force / k_sum;
+        for f in out.state.pair_force.iter_mut() {
             *f *= share;
         }
     }
     out
 }
 
-/// Force of one contact of stiffness `k` and damping `c` at deformation `d` (MODEL.md §2):
-/// `max(0, k·d + c·δ̇)` when `d > 0`; with backlash `b`, `min(0, k·(d + b) + c·δ̇)` when
-/// `d + b < 0`; else zero.
+/// Sets a natural contact's side, or tests a held one: the exit bits of contact `j`.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn contact_force<T: Real>(k: T, c: T, d: T, rate: T, backlash: Option<T>) -> T {
-    let zero = T::zero();
-    if d > zero {
-        (k * d + c * rate).max(zero)
-    } else if let Some(b) = backlash {
-        if d + b < zero {
-            (k * (d + b) + c * rate).min(zero)
-        } else {
-            zero
+fn contact_exits<T: Real>(s: &mut u8, hold: Hold<'_, T>, j: usize, d: T, front: T, back: T, has_b: bool, b: T) -> u16 {
+    match hold {
+        Hold::Natural => {
+            *s = natural_side(d, front, back, has_b, b);
+            0
         }
-    } else {
-        zero
+        Hold::Held(_) => {
+            let [contact, clamp] = side_exits(*s, d, front, back, has_b, b);
+            (if contact.1 { exit::side(j) } else { 0 }) | (if clamp.1 { exit::clamp(j) } else { 0 })
+        }
     }
+}
+
+/// The exit function `(g, left)` of exit bit `bit` of a mesh held on `branch` at the given
+/// position and compression (issue 11 item 1): the root finder locates `g = 0` on the
+/// interpolated state. Position exits are `u − cycle − hi` and `lo − (u − cycle)`.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn exit_value<T: Real>(
+    law: &MeshLaw<T>,
+    pos: &MeshPosition<T>,
+    teeth1: &[ToothError<T>],
+    teeth2: &[ToothError<T>],
+    delta: T,
+    delta_rate: T,
+    branch: &MeshBranch<T>,
+    bit: u16,
+) -> (T, bool) {
+    let frac = pos.small - T::of(branch.cycle.wrapping_sub(pos.phi_int) as f64);
+    if bit == exit::UP {
+        return (frac - branch.hi, frac >= branch.hi);
+    }
+    if bit == exit::DOWN {
+        return (branch.lo - frac, frac < branch.lo);
+    }
+    let j = (bit.trailing_zeros() as usize - 2) / 2;
+    let which = (bit.trailing_zeros() as usize - 2) % 2;
+    let zero = T::zero();
+    let (has_b, b) = (law.backlash.is_some(), law.backlash.unwrap_or(zero));
+    let mid = T::of(0.5) * (branch.lo + branch.hi);
+    let pair_terms = |j: usize| {
+        let (_, ramp) = law.pair_shape(mid, j);
+        let xi = (frac + T::of(j as f64)) * law.inv_eps;
+        let m = branch.cycle.wrapping_sub(j as i64);
+        let t1 = m.wrapping_add(pos.offset1).rem_euclid(teeth1.len() as i64) as usize;
+        let t2 = m.wrapping_add(pos.offset2).rem_euclid(teeth2.len() as i64) as usize;
+        let (s, c) = (T::TAU() * xi).sin_cos();
+        (
+            teeth1[t1].at(s, c) + teeth2[t2].at(s, c),
+            law.pair_stiffness_on(xi, ramp),
+        )
+    };
+    let (d, k, c) = if law.mean_variant {
+        let (mut k_sum, mut ke_sum) = (zero, zero);
+        for j in 0..law.pairs {
+            if !law.pair_shape(mid, j).0 {
+                break;
+            }
+            let (e, kp) = pair_terms(j);
+            k_sum += kp;
+            ke_sum += kp * e;
+        }
+        (delta - ke_sum / k_sum, law.k_mean, law.c_mesh)
+    } else {
+        let (e, kp) = pair_terms(j);
+        (delta - e, kp, kp * law.c_over_k)
+    };
+    let front = k * d + c * delta_rate;
+    let back = k * (d + b) + c * delta_rate;
+    side_exits(branch.sides[j], d, front, back, has_b, b)[which]
 }

@@ -4,8 +4,12 @@
 //! - [`motor`], [`mesh`], [`planetary`], [`load`], [`teeth`]: the parts (§1, §2, §3, §5);
 //! - [`params`]: everything derived once per instance, in the integration precision;
 //! - [`state`], [`rhs`], [`initial`]: what the integrator carries and its right-hand side (§6);
+//! - [`branches`], [`dense`]: the held branches of the piecewise right-hand side, and the
+//!   cubic Hermite interpolant of the state over a (sub-)step (§10, issue 11);
 //! - [`modes`]: natural frequencies of the linearised mechanics and the RK4 step limits (§9).
 
+pub mod branches;
+pub mod dense;
 pub mod design;
 pub mod energy;
 pub mod initial;

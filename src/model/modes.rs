@@ -212,13 +212,20 @@ pub fn natural_frequencies(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Vec<f64> {
         .collect()
 }
 
+/// Steps per shortest undamped period at the recommended step ([`DtLimits::recommended_s`]).
+pub const RECOMMENDED_STEPS_PER_PERIOD: f64 = 10.0;
+
 /// RK4 step limits of MODEL.md §9.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DtLimits {
     /// Largest stable RK4 step `2√2/ωmax`, s (baseline ≈ 84 µs).
     pub max_stable_s: f64,
-    /// Recommended step: a fortieth of the shortest undamped period at mean stiffness, s
-    /// (baseline ≈ 5.2 µs).
+    /// Recommended step: a tenth of the shortest undamped period at mean stiffness, s
+    /// (baseline ≈ 20.6 µs). MODEL.md §10 (issue 11 item 3): with every discontinuity stepped
+    /// to and the extremes taken from dense output, the largest step at which the baseline's
+    /// peak forces stay within 0.3 % and its speed drop within 0.1 % of their dt → 0 values
+    /// (`benches/step_convergence.rs`: 0.04 % at 40 µs, 0.002 % at 20 µs), halved for margin
+    /// over drawn designs and the f32 shaders.
     pub recommended_s: f64,
     /// `ωmax`: largest undamped circular natural frequency at the stiffest mesh instant, rad/s.
     pub omega_max_stiffest: f64,
@@ -272,7 +279,7 @@ impl DtLimits {
         let f_max_mean_hz = top(mean_hz);
         DtLimits {
             max_stable_s: 2.0 * std::f64::consts::SQRT_2 / omega_max_stiffest,
-            recommended_s: 1.0 / (40.0 * f_max_mean_hz),
+            recommended_s: 1.0 / (RECOMMENDED_STEPS_PER_PERIOD * f_max_mean_hz),
             omega_max_stiffest,
             f_max_mean_hz,
         }

@@ -127,35 +127,46 @@ pub struct OutsideTable {
 }
 
 impl<T: Real> SteadyLaw<T> {
-    /// Torque at slip `s` and motor speed `omega_m` (the table is indexed by speed).
-    /// Outside the table the end value is returned together with the offending speed.
+    /// Torque at slip `s` and motor speed `omega_m` (the table is indexed by speed), with the
+    /// table interval `segment` held when given (MODEL.md §10: a breakpoint is a branch):
+    /// returns the torque, the interval used and, for a held interval, whether the speed has
+    /// left it. Outside the table the end value (natural) or the held line's extension is
+    /// returned together with the offending speed.
     #[inline]
-    pub fn torque(&self, s: T, omega_m: T) -> (T, Option<OutsideTable>) {
+    pub fn torque(&self, s: T, omega_m: T, segment: Option<u32>) -> (T, Option<OutsideTable>, u32, bool) {
         match self {
             SteadyLaw::Circuit { c, rth, rr, x } => {
                 let a = *rth * s + *rr;
                 let b = s * *x;
-                (*c * s / (a * a + b * b), None)
+                (*c * s / (a * a + b * b), None, 0, false)
             }
             SteadyLaw::Kloss { mk, sk } => {
                 let two = T::of(2.0);
-                (two * *mk * *sk * s / (s * s + *sk * *sk), None)
+                (two * *mk * *sk * s / (s * s + *sk * *sk), None, 0, false)
             }
-            SteadyLaw::Table { speed, torque } => interpolate(speed, torque, omega_m),
+            SteadyLaw::Table { speed, torque } => interpolate(speed, torque, omega_m, segment),
         }
     }
 }
 
-/// Linear interpolation in a strictly increasing table; outside, the end value and the speed.
-fn interpolate<T: Real>(xs: &[T], ys: &[T], x: T) -> (T, Option<OutsideTable>) {
+/// Linear interpolation in a strictly increasing table on interval `i − 1 … i` (the natural
+/// one, or `held`); outside the table the end value (natural) and the speed. A held interval
+/// is left when `x ≥ xs[i]` with an interval above, or `x < xs[i − 1]` with one below.
+fn interpolate<T: Real>(xs: &[T], ys: &[T], x: T, held: Option<u32>) -> (T, Option<OutsideTable>, u32, bool) {
     let last = xs.len() - 1;
-    if !(x >= xs[0] && x <= xs[last]) {
-        let end = if x < xs[0] { ys[0] } else { ys[last] };
-        return (end, Some(OutsideTable { speed: x.f64() }));
-    }
-    let i = xs.partition_point(|&v| v <= x).clamp(1, last);
+    let outside = !(x >= xs[0] && x <= xs[last]);
+    let i = match held {
+        Some(i) => i as usize,
+        None if outside => {
+            let end = if x < xs[0] { ys[0] } else { ys[last] };
+            return (end, Some(OutsideTable { speed: x.f64() }), 1, false);
+        }
+        None => xs.partition_point(|&v| v <= x).clamp(1, last),
+    };
     let w = (x - xs[i - 1]) / (xs[i] - xs[i - 1]);
-    (ys[i - 1] + w * (ys[i] - ys[i - 1]), None)
+    let left = held.is_some() && ((i < last && x >= xs[i]) || (i > 1 && x < xs[i - 1]));
+    let out = outside.then(|| OutsideTable { speed: x.f64() });
+    (ys[i - 1] + w * (ys[i] - ys[i - 1]), out, i as u32, left)
 }
 
 /// The dynamic d-q model in the synchronous frame, d axis on the stator voltage (MODEL.md §1b).
@@ -278,9 +289,9 @@ impl Motor<f64> {
     /// motor, MODEL.md §9), N·m; `None` outside a table.
     pub fn steady_torque(&self, s: f64) -> Option<f64> {
         match &self.law {
-            MotorLaw::Steady(law) => match law.torque(s, self.omega_s * (1.0 - s)) {
-                (t, None) => Some(t),
-                (_, Some(_)) => None,
+            MotorLaw::Steady(law) => match law.torque(s, self.omega_s * (1.0 - s), None) {
+                (t, None, ..) => Some(t),
+                (_, Some(_), ..) => None,
             },
             MotorLaw::Dq(_) => Some(self.circuit.torque(s)),
         }

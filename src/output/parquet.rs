@@ -526,7 +526,7 @@ pub fn refuse_any_existing(paths: &[&Path], force: bool) -> Result<(), OutputErr
 pub const SCHEMA_VERSION_KEY: &str = "drumdrive.schema_version";
 
 /// The current schema version (see `CHANGELOG.md`).
-pub const SCHEMA_VERSION: u32 = 3;
+pub const SCHEMA_VERSION: u32 = 4;
 
 /// Snappy compression, `metadata` and the [`SCHEMA_VERSION_KEY`] as the footer's key-value
 /// metadata, and no row-group size

@@ -10,7 +10,7 @@ use crate::stats::window::{Extreme, StatRecord, Window};
 /// times, recovery, separations and stall (step `dt`, s).
 pub fn window_report(s: &StatRecord, w: Window, dt: f64) -> String {
     let mut out: Vec<String> = Vec::new();
-    let time = |e: Option<Extreme>| e.map_or("-".to_string(), |e| format!("{:.6}", e.step as f64 * dt));
+    let time = |e: Option<Extreme>| e.map_or("-".to_string(), |e| format!("{:.6}", e.seconds(dt)));
     let value = |e: Option<Extreme>| e.map_or("-".to_string(), |e| format!("{:.3}", e.value));
     out.push(format!(
         "window {:.6}–{:.6} s; steady reference {:.6}–{:.6} s",
@@ -124,7 +124,8 @@ pub fn modes_report(r: &ModeReport, dt: f64) -> String {
         r.dt.max_stable_s * 1e6
     ));
     out.push(format!(
-        "recommended step: {:.3} µs (1/40 of the shortest period at mean stiffness)",
+        "recommended step: {:.3} µs (1/10 of the shortest period at mean stiffness: the baseline's \
+         peak forces within 0.3 % and speed drop within 0.1 % of converged, MODEL.md §10)",
         r.dt.recommended_s * 1e6
     ));
     out.push(format!("scenario step: {:.3} µs", dt * 1e6));

@@ -27,7 +27,7 @@ pub(super) fn check_instance(d: &Design, run: &RunSection) -> Issues {
     out
 }
 
-/// The recommended step of `d` (a fortieth of the shortest undamped period, MODEL.md §9), s,
+/// The recommended step of `d` (a tenth of the shortest undamped period, MODEL.md §10), s,
 /// when `run.dt` is above it; `None` when `dt` is at or below it or the limits are not finite.
 pub(super) fn step_above_recommended(d: &Design, run: &RunSection) -> Option<f64> {
     let p = Params::new(d, &ToothRecords::from_design(d), run.dt);
@@ -52,7 +52,7 @@ fn stable_step(out: &mut Issues, p: &Params<f64>) {
     if p.dt > limits.max_stable_s {
         let rule = format!(
             "above the largest stable RK4 step {:.3e} s (2√2/ωmax at the stiffest mesh instant, \
-             MODEL.md §9); the recommended step is {:.3e} s (a fortieth of the shortest \
+             MODEL.md §9); the recommended step is {:.3e} s (a tenth of the shortest \
              undamped period)",
             limits.max_stable_s, limits.recommended_s
         );

@@ -48,7 +48,7 @@ pub struct RunSection {
     pub t_end: f64,
     /// Fixed RK4 step `dt`, s. Finite and > 0, and below the largest stable step of the
     /// linearised mechanics (MODEL.md §9; the baseline's is about 84 µs, the recommended
-    /// step about 5.2 µs).
+    /// step about 20.6 µs, MODEL.md §10).
     pub dt: f64,
     /// Initial state: `"synchronous"` (the paper's start, MODEL.md §6) or `"loaded"` (static
     /// equilibrium at the loaded steady slip, which needs the base load below the breakdown
@@ -243,15 +243,15 @@ impl Scenario {
     }
 
     /// What is allowed but unwise, for stderr (issue 10 item 6): a `dt` above the
-    /// recommended step (a fortieth of the shortest undamped period, MODEL.md §9) but under
+    /// recommended step (a tenth of the shortest undamped period, MODEL.md §10) but under
     /// the stability limit, which the validation enforces.
     pub fn warnings(&self) -> Vec<String> {
         derived::step_above_recommended(&self.design, &self.run)
             .map(|recommended| {
                 format!(
                     "{}: run.dt = {} s is above the recommended step {recommended:.3e} s (a \
-                     fortieth of the shortest undamped period, MODEL.md §9): the peaks are \
-                     biased low by the step",
+                     tenth of the shortest undamped period, MODEL.md §10): beyond it the \
+                     peak forces may leave 0.3 % of their converged values",
                     self.origin, self.run.dt
                 )
             })

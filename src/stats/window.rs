@@ -1,6 +1,8 @@
 //! Per-instance statistics, accumulated step by step on end-of-step states (no time series
 //! kept): peaks, minima, drops against the steady value before the window, recovery,
-//! separations and stall (MODEL.md §9).
+//! separations and stall (MODEL.md §9). Window extremes also take the values the backend
+//! finds between grid points on the dense output ([`InstanceStats::offer`], MODEL.md §10);
+//! means, separations, the stall and the recovery stay on the grid.
 
 use crate::model::mesh::MeshState;
 use crate::model::observe::Observation;
@@ -60,25 +62,90 @@ impl Window {
     }
 }
 
-/// A running maximum (or minimum) that keeps the first step reaching it.
+/// A running maximum (or minimum) that keeps the first time reaching it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Extreme {
     pub value: f64,
+    /// The step at or before the extreme, and the fraction of a step past it (0 on the grid).
     pub step: i64,
+    pub frac: f64,
     /// Which planet (0-based) for mesh forces, 0 otherwise.
     pub index: usize,
 }
 
 impl Extreme {
-    fn offer_max(slot: &mut Option<Extreme>, value: f64, step: i64, index: usize) {
+    /// The time of the extreme, s.
+    pub fn seconds(&self, dt: f64) -> f64 {
+        (self.step as f64 + self.frac) * dt
+    }
+    fn offer_max(slot: &mut Option<Extreme>, value: f64, (step, frac): (i64, f64), index: usize) {
         if slot.is_none_or(|e| value > e.value) {
-            *slot = Some(Extreme { value, step, index });
+            *slot = Some(Extreme {
+                value,
+                step,
+                frac,
+                index,
+            });
         }
     }
-    fn offer_min(slot: &mut Option<Extreme>, value: f64, step: i64) {
+    fn offer_min(slot: &mut Option<Extreme>, value: f64, (step, frac): (i64, f64)) {
         if slot.is_none_or(|e| value < e.value) {
-            *slot = Some(Extreme { value, step, index: 0 });
+            *slot = Some(Extreme {
+                value,
+                step,
+                frac,
+                index: 0,
+            });
         }
+    }
+}
+
+/// A window extreme the dense output refines (MODEL.md §10), with the planet of a mesh force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    SpForce(usize),
+    PrForce(usize),
+    MotorSpeed,
+    DrumSpeed,
+    MotorTorque,
+    SunTorque,
+    CurrentAmp,
+    Isd,
+}
+
+impl Quantity {
+    /// Whether the statistic is a minimum.
+    pub fn is_min(&self) -> bool {
+        matches!(self, Quantity::MotorSpeed | Quantity::DrumSpeed)
+    }
+
+    /// The quantity's value in an observation; `None` for currents a motor does not have.
+    pub fn of(&self, o: &Observation) -> Option<f64> {
+        match *self {
+            Quantity::SpForce(k) => Some(o.sp[k]),
+            Quantity::PrForce(k) => Some(o.pr[k]),
+            Quantity::MotorSpeed => Some(o.motor_speed),
+            Quantity::DrumSpeed => Some(o.drum_speed),
+            Quantity::MotorTorque => Some(o.motor_torque),
+            Quantity::SunTorque => Some(o.sun_torque),
+            Quantity::CurrentAmp => o.currents.map(|c| c.amp),
+            Quantity::Isd => o.currents.map(|c| c.d),
+        }
+    }
+
+    /// Every quantity of an instance with `planets` planets, in a fixed order.
+    pub fn all(planets: usize) -> impl Iterator<Item = Quantity> {
+        (0..planets)
+            .map(Quantity::SpForce)
+            .chain((0..planets).map(Quantity::PrForce))
+            .chain([
+                Quantity::MotorSpeed,
+                Quantity::DrumSpeed,
+                Quantity::MotorTorque,
+                Quantity::SunTorque,
+                Quantity::CurrentAmp,
+                Quantity::Isd,
+            ])
     }
 }
 
@@ -188,6 +255,9 @@ pub struct InstanceStats {
     pub separations_pr: u64,
     /// First step in the window whose slip exceeds `sk`.
     pub stall_step: Option<i64>,
+    /// Steps that needed more exits than the backend steps to (issue 11 item 1), counted by
+    /// the backend.
+    pub limited_steps: u64,
     trackers_sp: [SeparationTracker; MAX_PLANETS],
     trackers_pr: [SeparationTracker; MAX_PLANETS],
 }
@@ -211,6 +281,7 @@ impl InstanceStats {
             separations_sp: 0,
             separations_pr: 0,
             stall_step: None,
+            limited_steps: 0,
             trackers_sp: [SeparationTracker::default(); MAX_PLANETS],
             trackers_pr: [SeparationTracker::default(); MAX_PLANETS],
         }
@@ -235,11 +306,11 @@ impl InstanceStats {
             self.separations_pr += sep_pr as u64;
         }
         for k in 0..self.planets {
-            Extreme::offer_max(&mut self.peak_sp, o.sp[k], n, k);
-            Extreme::offer_max(&mut self.peak_pr, o.pr[k], n, k);
+            Extreme::offer_max(&mut self.peak_sp, o.sp[k], (n, 0.0), k);
+            Extreme::offer_max(&mut self.peak_pr, o.pr[k], (n, 0.0), k);
         }
         let before = self.min_motor_speed;
-        Extreme::offer_min(&mut self.min_motor_speed, o.motor_speed, n);
+        Extreme::offer_min(&mut self.min_motor_speed, o.motor_speed, (n, 0.0));
         if self.min_motor_speed != before {
             self.recovery_step = None;
         } else if self.recovery_step.is_none() {
@@ -250,16 +321,60 @@ impl InstanceStats {
                 }
             }
         }
-        Extreme::offer_min(&mut self.min_drum_speed, o.drum_speed, n);
-        Extreme::offer_max(&mut self.peak_motor_torque, o.motor_torque, n, 0);
-        Extreme::offer_max(&mut self.peak_sun_torque, o.sun_torque, n, 0);
+        Extreme::offer_min(&mut self.min_drum_speed, o.drum_speed, (n, 0.0));
+        Extreme::offer_max(&mut self.peak_motor_torque, o.motor_torque, (n, 0.0), 0);
+        Extreme::offer_max(&mut self.peak_sun_torque, o.sun_torque, (n, 0.0), 0);
         if let Some(c) = o.currents {
-            Extreme::offer_max(&mut self.peak_current_amp, c.amp, n, 0);
-            Extreme::offer_max(&mut self.peak_isd, c.d, n, 0);
+            Extreme::offer_max(&mut self.peak_current_amp, c.amp, (n, 0.0), 0);
+            Extreme::offer_max(&mut self.peak_isd, c.d, (n, 0.0), 0);
         }
         if self.stall_step.is_none() && n > 0 && o.slip > self.sk {
             self.stall_step = Some(n);
         }
+    }
+
+    /// Offers `value` of `q` at fraction `frac` of a step past state `n`, found between grid
+    /// points on the dense output (MODEL.md §10): it counts when it lies in the window.
+    pub fn offer(&mut self, q: Quantity, value: f64, n: i64, frac: f64) {
+        let w = self.window;
+        // n + frac in [n_from, n_to], compared on the integer step first (as the shader does).
+        let before = n < w.n_from - 1 || (n == w.n_from - 1 && frac < 1.0);
+        let after = n > w.n_to || (n == w.n_to && frac > 0.0);
+        if before || after {
+            return;
+        }
+        let at = (n, frac);
+        match q {
+            Quantity::SpForce(k) => Extreme::offer_max(&mut self.peak_sp, value, at, k),
+            Quantity::PrForce(k) => Extreme::offer_max(&mut self.peak_pr, value, at, k),
+            Quantity::MotorSpeed => {
+                let before = self.min_motor_speed;
+                Extreme::offer_min(&mut self.min_motor_speed, value, at);
+                if self.min_motor_speed != before {
+                    self.recovery_step = None;
+                }
+            }
+            Quantity::DrumSpeed => Extreme::offer_min(&mut self.min_drum_speed, value, at),
+            Quantity::MotorTorque => Extreme::offer_max(&mut self.peak_motor_torque, value, at, 0),
+            Quantity::SunTorque => Extreme::offer_max(&mut self.peak_sun_torque, value, at, 0),
+            Quantity::CurrentAmp => Extreme::offer_max(&mut self.peak_current_amp, value, at, 0),
+            Quantity::Isd => Extreme::offer_max(&mut self.peak_isd, value, at, 0),
+        }
+    }
+
+    /// The running extreme of the statistic `q` feeds, if any yet.
+    pub fn current(&self, q: Quantity) -> Option<f64> {
+        let e = match q {
+            Quantity::SpForce(_) => self.peak_sp,
+            Quantity::PrForce(_) => self.peak_pr,
+            Quantity::MotorSpeed => self.min_motor_speed,
+            Quantity::DrumSpeed => self.min_drum_speed,
+            Quantity::MotorTorque => self.peak_motor_torque,
+            Quantity::SunTorque => self.peak_sun_torque,
+            Quantity::CurrentAmp => self.peak_current_amp,
+            Quantity::Isd => self.peak_isd,
+        };
+        e.map(|e| e.value)
     }
 
     /// Means over the steady reference; `None` when the window starts at step 0.
@@ -293,6 +408,9 @@ pub struct StatRecord {
     pub separations_pr: u64,
     /// First step in the window whose slip exceeds the breakdown slip.
     pub stall_step: Option<i64>,
+    /// Steps that needed more exits than `MAX_EVENT_SPLITS` and took the rest of the step on
+    /// the branches they held (issue 11 item 1).
+    pub limited_steps: u64,
 }
 
 /// The statistics derived from the accumulated ones, by one rule for both backends
@@ -358,6 +476,7 @@ impl InstanceStats {
             separations_sp: self.separations_sp,
             separations_pr: self.separations_pr,
             stall_step: self.stall_step,
+            limited_steps: self.limited_steps,
         }
     }
 }

@@ -15,6 +15,7 @@
 use super::engine::integrate_checked;
 use super::plan::StudyPlan;
 use super::rows::TOOTH_DAMAGE_NAMES;
+use crate::backends::cpu::step::MAX_EVENT_SPLITS;
 use crate::backends::{Backend, BackendError};
 use crate::fatigue::record::FatigueRecord;
 use crate::integration::{Batch, Fate, InstanceInputs, InstanceResult, Precision};
@@ -37,18 +38,26 @@ pub struct Check {
     pub get: fn(&StatRecord) -> Option<f64>,
 }
 
-/// The checks with f32 shaders (the issue's tolerances).
+/// The f32 shaders' rule for the peak mesh forces, `(relative, floor in N)`: 2e-4 + 10 N
+/// (issue 11 item 3). With every discontinuity stepped to and the peaks from dense output, f32
+/// on lavapipe matches the f64 reference to 1.7e-5 (sun–planet) and 2.0e-5 (planet–ring) over
+/// 128 instances of the seam study shortened to 0.1–0.3 s, at most 2.4 N, and to 2.7e-6 on the
+/// GPU tests' cases: a tenth of the rule or less. Before, the rule was 1 % + 100 N
+/// and 2.5 % of those instances missed it.
+pub const PEAK_FORCE_F32: (f64, f64) = (2e-4, 10.0);
+
+/// The checks with f32 shaders (the issue's tolerances, the peak forces' tightened).
 pub fn f32_checks() -> Vec<Check> {
     let t = |rel, floor| Tolerance { rel, floor };
     vec![
         Check {
             name: "peak_sp_force_n",
-            tol: t(0.01, 100.0),
+            tol: t(PEAK_FORCE_F32.0, PEAK_FORCE_F32.1),
             get: |s| s.peak_sp.map(|e| e.value),
         },
         Check {
             name: "peak_pr_force_n",
-            tol: t(0.01, 100.0),
+            tol: t(PEAK_FORCE_F32.0, PEAK_FORCE_F32.1),
             get: |s| s.peak_pr.map(|e| e.value),
         },
         Check {
@@ -321,6 +330,9 @@ pub enum ValidateError {
 pub struct Validation {
     pub instances: u64,
     pub lines: Vec<Line>,
+    /// Steps that took the bound on exits per step (issue 11 item 1), summed over the
+    /// instances, and the instances with any: the reference's, then the candidate's.
+    pub limited: [(u64, u64); 2],
 }
 
 impl Validation {
@@ -395,6 +407,10 @@ pub fn compare_backends(
             }
         })
         .collect();
+    let limited = [&cpu, &gpu].map(|b| {
+        let counts = b.results.iter().filter_map(|r| r.stats.map(|s| s.limited_steps));
+        counts.fold((0, 0), |(steps, instances), k| (steps + k, instances + (k > 0) as u64))
+    });
     let mut lines = compare(&pairs, &checks);
     if let Some(config) = how.fatigue {
         let window_s = how.window.seconds(how.dt);
@@ -404,7 +420,21 @@ pub fn compare_backends(
         gpu.add_spectra_to(&mut gpu_totals);
         lines.extend(fatigue_lines(&pairs, &cpu_totals, &gpu_totals));
     }
-    Ok(Validation { instances, lines })
+    Ok(Validation {
+        instances,
+        lines,
+        limited,
+    })
+}
+
+/// The line of `validate` on the steps that took the bound on exits (issue 11 item 1).
+pub fn limited_report(v: &Validation) -> String {
+    let [(cs, ci), (gs, gi)] = v.limited;
+    format!(
+        "steps at the bound of {MAX_EVENT_SPLITS} exits per step: reference {cs} in {ci} of {} instances, \
+         candidate {gs} in {gi}",
+        v.instances
+    )
 }
 
 /// The comparison table of `validate`: one line per statistic with its tolerance, the

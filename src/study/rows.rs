@@ -128,7 +128,7 @@ fn flag_count(rows: &[Row], f: impl Fn(&StatRecord) -> u64) -> Column {
 /// separations and the stall are kept by every integrated instance.
 fn push_statistics(t: &mut Table, rows: &[Row]) {
     let dt = |r: &InstanceResult| r.dt;
-    let time = |e: Option<Extreme>, r: &InstanceResult| e.map(|e| e.step as f64 * dt(r));
+    let time = |e: Option<Extreme>, r: &InstanceResult| e.map(|e| e.seconds(dt(r)));
     let value = |e: Option<Extreme>| e.map(|e| e.value);
     t.push("peak_sp_force_n", stat(rows, |s, _| value(s.peak_sp)));
     t.push(
@@ -175,6 +175,7 @@ fn push_statistics(t: &mut Table, rows: &[Row]) {
     t.push("peak_isd_a", stat(rows, |s, _| value(s.peak_isd)));
     t.push("separations_sp", flag_count(rows, |s| s.separations_sp));
     t.push("separations_pr", flag_count(rows, |s| s.separations_pr));
+    t.push("limited_steps", flag_count(rows, |s| s.limited_steps));
     t.push(
         "stalled",
         Column::Bool(rows.iter().map(|r| r.result.stall_step().is_some()).collect()),

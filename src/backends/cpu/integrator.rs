@@ -1,6 +1,6 @@
 //! Steps one instance and exposes the end-of-step state and its evaluation.
 
-use super::step::rk4_step;
+use super::step::{advance, Piece};
 use crate::model::load::StageTime;
 use crate::model::params::Params;
 use crate::model::real::Real;
@@ -32,23 +32,27 @@ pub struct Integrator<'a, T: Real> {
     state: State<T>,
     eval: Eval<T>,
     n: i64,
+    /// Steps that needed more exits than `step::MAX_EVENT_SPLITS` (issue 11 item 1).
+    limited_steps: u64,
 }
 
 impl<'a, T: Real> Integrator<'a, T> {
     /// Starts at state `initial` at step 0 (t = 0).
     pub fn new(params: &'a Params<T>, initial: State<T>) -> Self {
-        let eval = evaluate_state(params, &initial, StageTime::at_step(0));
+        let hold = 0.5 * params.load.next_corner(0, 0.0);
+        let eval = evaluate_state(params, &initial, StageTime::new(0, 0.0, hold));
         Integrator {
             params,
             state: initial,
             eval,
             n: 0,
+            limited_steps: 0,
         }
     }
 
-    /// Advances one step.
-    pub fn step(&mut self) -> Result<(), RunError> {
-        let next = rk4_step(self.params, &self.state, self.n, &self.eval).map_err(|e| {
+    /// Advances one step; `piece` sees each accepted sub-step (dense output).
+    pub fn step(&mut self, piece: &mut dyn FnMut(&Piece<T>)) -> Result<(), RunError> {
+        let next = advance(self.params, &self.state, self.n, &self.eval, piece).map_err(|e| {
             let (lo, hi) = self.table_range();
             RunError::OutsideTable {
                 t: self.time(),
@@ -59,8 +63,9 @@ impl<'a, T: Real> Integrator<'a, T> {
             }
         })?;
         self.n += 1;
-        self.state = next;
-        self.eval = evaluate_state(self.params, &self.state, StageTime::at_step(self.n));
+        self.state = next.state;
+        self.eval = next.eval;
+        self.limited_steps += next.limited as u64;
         let dim = Layout {
             planets: self.params.planets,
         }
@@ -82,6 +87,11 @@ impl<'a, T: Real> Integrator<'a, T> {
             });
         }
         Ok(())
+    }
+
+    /// Steps so far that needed more exits than `step::MAX_EVENT_SPLITS`.
+    pub fn limited_steps(&self) -> u64 {
+        self.limited_steps
     }
 
     /// Index of the current state (0 = initial).

@@ -2,11 +2,14 @@
 //! and f64 (the reference runs f64), the instances of a batch in parallel on the current
 //! rayon pool.
 //!
-//! - [`step`]: one RK4 step (twin of `shaders/backends/step.wgsl`);
+//! - [`step`]: one RK4 step split at every discontinuity (twin of
+//!   `shaders/backends/step.wgsl`, MODEL.md §10);
+//! - [`crest`]: the window extremes from dense output (twin of `shaders/backends/crest.wgsl`);
 //! - [`integrator`]: an instance stepped one step at a time;
 //! - [`run`]: a case end to end with its statistics and fatigue (twin of
 //!   `shaders/backends/run.wgsl`).
 
+pub mod crest;
 pub mod integrator;
 pub mod run;
 pub mod step;

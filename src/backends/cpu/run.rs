@@ -5,6 +5,7 @@
 //! its replay agree bit for bit.
 //! Twin of `shaders/backends/run.wgsl` (the dispatch loop of the GPU backend).
 
+use super::crest::Crests;
 use super::integrator::{Integrator, RunError};
 use crate::fatigue::record::InstanceFatigue;
 use crate::integration::{diverges, Fate, InstanceInputs, InstanceResult, Integration, SeriesCase, SeriesOutput};
@@ -26,6 +27,7 @@ pub fn integrate_series<T: Real>(case: &SeriesCase, progress: &mut dyn FnMut(u64
     let mut stats = InstanceStats::new(case.window, p.planets, p.motor.sk);
     let planets = p.planets;
     let backlash = case.params.design.planetary.backlash;
+    let mut crests = Crests::default();
     let mut fatigue = case
         .fatigue
         .map(|(config, w)| InstanceFatigue::new(&config, &p.design.planetary, w));
@@ -38,7 +40,7 @@ pub fn integrate_series<T: Real>(case: &SeriesCase, progress: &mut dyn FnMut(u64
     };
     for k in 0..=case.steps {
         if k > 0 {
-            match it.step() {
+            match it.step(&mut |piece| crests.offer(&p, piece, &mut stats)) {
                 Ok(()) => {}
                 Err(RunError::NonFinite { step, .. }) => {
                     return ended(Fate::Diverged { step }, series, &stats, None);
@@ -48,6 +50,7 @@ pub fn integrate_series<T: Real>(case: &SeriesCase, progress: &mut dyn FnMut(u64
                 }
             }
         }
+        stats.limited_steps = it.limited_steps();
         let e = it.eval();
         let meshes = e.sp[..planets].iter().chain(&e.pr[..planets]);
         if meshes

@@ -57,6 +57,7 @@ impl GpuStudyRunner {
         }
         let states: Vec<InstanceState<R>> = members.iter().map(|p| p.state).collect();
         let accumulators = vec![empty_accumulator::<R>(); members.len()];
+        let crests = vec![Crest::<R>::default(); members.len()];
         let rows = vec![ObservationRow::<R>::default(); row_count.max(1) as usize];
         let n = members.len();
         // A chunk without fatigue runs the pipeline that does not read the control.
@@ -89,6 +90,7 @@ impl GpuStudyRunner {
             read_back | wgpu::BufferUsages::COPY_DST,
         );
         let cell_damage = self.buffer("cell damage", bytemuck::cast_slice(&cell_damage), storage);
+        let crests = self.buffer("crests", bytemuck::cast_slice(&crests), storage);
         // In the order of `BINDINGS` (the WGSL globals of `shaders/backends/run.wgsl` and the
         // files before it), one each.
         let bound: [&wgpu::Buffer; BINDINGS.len()] = [
@@ -105,6 +107,7 @@ impl GpuStudyRunner {
             &flanks,
             &histogram,
             &cell_damage,
+            &crests,
         ];
         let entries: Vec<wgpu::BindGroupEntry> = BINDINGS
             .iter()
@@ -237,12 +240,13 @@ pub(super) fn dispatches(n: u32, n_stop: u32, steps_per_dispatch: u32) -> u64 {
     (n_stop - n).div_ceil(steps_per_dispatch).max(1) as u64
 }
 
-/// Bytes per instance of the three per-instance buffers.
-pub(super) fn per_instance_sizes<R: GpuReal>() -> [u64; 3] {
+/// Bytes per instance of the four per-instance buffers.
+pub(super) fn per_instance_sizes<R: GpuReal>() -> [u64; 4] {
     [
         size_of::<InstanceParams<R>>() as u64,
         size_of::<InstanceState<R>>() as u64,
         size_of::<Accumulator<R>>() as u64,
+        size_of::<Crest<R>>() as u64,
     ]
 }
 

@@ -156,7 +156,11 @@ impl GpuStudyRunner {
             }
             results[m.index] = Some(InstanceResult {
                 fate,
-                stats: Some(stat_record(&run.accumulators[k], &m.packed.params.reference)),
+                stats: Some(stat_record(
+                    &run.accumulators[k],
+                    &m.packed.params.reference,
+                    st.limited_steps,
+                )),
                 static_force: m.static_force,
                 dt: how.dt,
                 fatigue: None,

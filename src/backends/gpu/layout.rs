@@ -282,7 +282,8 @@ gpu_struct! {
         dispatches: u32,
         short_completed: u32,
         short_expected: u32,
-        pad: [u32; 7],
+        limited_steps: u32,
+        pad: [u32; 6],
     }
 }
 
@@ -306,6 +307,62 @@ gpu_struct! {
         value: R,
         step: u32,
         index: u32,
+        frac: R,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/model/mesh.wgsl`: a mesh's branch held over a sub-step (MODEL.md §10).
+    MeshBranch<R> {
+        cycle: i32,
+        sides: u32,
+        lo: R,
+        hi: R,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/model/rhs.wgsl`: every branch of an evaluation (kept in `Crest`).
+    Branches<R> {
+        sp: [MeshBranch<R>; 8],
+        pr: [MeshBranch<R>; 8],
+        floor: u32,
+        pad: u32,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/backends/crest.wgsl`: the quantities the dense output refines.
+    Quantities<R> {
+        sp: [R; 8],
+        pr: [R; 8],
+        motor_speed: R,
+        drum_speed: R,
+        motor_torque: R,
+        sun_torque: R,
+        amp: R,
+        isd: R,
+    }
+}
+
+gpu_struct! {
+    /// `shaders/backends/crest.wgsl`: an instance's previous piece, kept between dispatches.
+    Crest<R> {
+        y0: [[R; 4]; 8],
+        d0: [[R; 4]; 8],
+        y1: [[R; 4]; 8],
+        d1: [[R; 4]; 8],
+        branches: Branches<R>,
+        qa: Quantities<R>,
+        qb: Quantities<R>,
+        c0: R,
+        c1: R,
+        hold: R,
+        pad_real: R,
+        valid: u32,
+        n: u32,
+        phi_int: i32,
+        pad: [u32; 3],
     }
 }
 
@@ -511,6 +568,10 @@ pub fn host_layouts<R: GpuReal>() -> Vec<HostLayout> {
         InstanceState::<R>::layout(),
         Window::layout(),
         Extreme::<R>::layout(),
+        MeshBranch::<R>::layout(),
+        Branches::<R>::layout(),
+        Quantities::<R>::layout(),
+        Crest::<R>::layout(),
         SteadySums::<R>::layout(),
         Tracker::layout(),
         Accumulator::<R>::layout(),

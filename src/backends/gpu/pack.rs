@@ -2,7 +2,7 @@
 //! tooth tables and pulses, its initial state in the GPU layout, and reading its statistics
 //! back into a [`StatRecord`].
 
-use super::budget::{hardness_passes, LoopBounds};
+use super::budget::{corners_per_step, hardness_passes, LoopBounds};
 use super::error::GpuError;
 use super::layout::*;
 use crate::model::load::GridTime;
@@ -82,6 +82,7 @@ pub fn pack<R: GpuReal>(
         pairs_pr: p.pr.pairs as u64,
         pulses: pulses.len() as u64,
         hardness: hardness_passes(&corners),
+        corners: corners_per_step(&p.load.pulses),
         fatigue_levels: 0,
     };
     Ok(Packed {
@@ -300,6 +301,7 @@ pub fn empty_accumulator<R: GpuReal>() -> Accumulator<R> {
         value: R::zero(),
         step: NONE,
         index: 0,
+        frac: R::zero(),
     };
     Accumulator {
         peak_sp: none,
@@ -317,12 +319,14 @@ pub fn empty_accumulator<R: GpuReal>() -> Accumulator<R> {
 }
 
 /// The statistics of an accumulator, the references (as rounded for the shader) added back
-/// in f64; `InstanceStats::finish`.
-pub fn stat_record<R: GpuReal>(a: &Accumulator<R>, r: &StatReference<R>) -> StatRecord {
+/// in f64, with the instance's count of steps that took the bound on exits
+/// (`InstanceState::limited_steps`); `InstanceStats::finish`.
+pub fn stat_record<R: GpuReal>(a: &Accumulator<R>, r: &StatReference<R>, limited_steps: u32) -> StatRecord {
     let extreme = |e: &Extreme<R>, offset: R| {
         (e.step != NONE).then(|| CpuExtreme {
             value: offset.f64() + e.value.f64(),
             step: e.step as i64,
+            frac: e.frac.f64(),
             index: e.index as usize,
         })
     };
@@ -368,5 +372,6 @@ pub fn stat_record<R: GpuReal>(a: &Accumulator<R>, r: &StatReference<R>) -> Stat
         separations_sp: a.separations_sp as u64,
         separations_pr: a.separations_pr as u64,
         stall_step: step(a.stall_step),
+        limited_steps: limited_steps as u64,
     }
 }

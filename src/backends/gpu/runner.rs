@@ -120,13 +120,13 @@ impl GpuStudyRunner {
     }
 
     /// Bytes per instance in the largest of the per-instance buffers (parameters, states,
-    /// accumulators) in this runner's precision.
+    /// accumulators, crests) in this runner's precision.
     fn instance_bytes(&self) -> u64 {
         let sizes = match self.precision {
             Precision::F32 => per_instance_sizes::<f32>(),
             Precision::F64 => per_instance_sizes::<f64>(),
         };
-        sizes.into_iter().max().expect("three buffers")
+        sizes.into_iter().max().expect("four buffers")
     }
 
     /// The most instances one chunk holds: the tuned or default chunk, cut to what one

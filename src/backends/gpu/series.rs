@@ -104,7 +104,7 @@ impl GpuStudyRunner {
         Ok(SeriesOutput {
             series,
             fate,
-            stats: stat_record(&accumulator, &packed.params.reference),
+            stats: stat_record(&accumulator, &packed.params.reference, state.limited_steps),
             fatigue,
             reason: None,
         })

@@ -12,6 +12,8 @@ use super::layout::{
     DIVERGED, MAX_SIGNALS, MINER_ELEMENTARY, MINER_HAIBACH, MINER_ORIGINAL, MOTOR_CIRCUIT, MOTOR_DQ, MOTOR_KLOSS, NONE,
     RUNNING, SHORT, STALLED, WORKGROUP_SIZE,
 };
+use crate::backends::cpu::crest::CREST_ITERATIONS;
+use crate::backends::cpu::step::{MAX_EVENT_SPLITS, ROOT_ITERATIONS};
 use crate::fatigue::flanks::ToothGroup;
 use crate::fatigue::levels::MAX_LEVELS;
 use crate::model::mesh::MAX_PAIRS;
@@ -51,7 +53,7 @@ macro_rules! shared {
 /// The constants the shaders share with Rust, with the Rust file each comes from; each has
 /// its one definition there. The shaders use them by these names (`MOTOR_DQ`, `NONE`, …) and
 /// define none of them; the constants that exist only in WGSL stay in its files.
-pub const SHARED_CONSTANTS: [(&str, &[SharedConstant]); 5] = [
+pub const SHARED_CONSTANTS: [(&str, &[SharedConstant]); 7] = [
     ("src/model/planetary.rs", &[shared!(MAX_PLANETS)]),
     (
         "src/model/state.rs",
@@ -68,6 +70,11 @@ pub const SHARED_CONSTANTS: [(&str, &[SharedConstant]); 5] = [
         ],
     ),
     ("src/model/mesh.rs", &[shared!(MAX_PAIRS)]),
+    (
+        "src/backends/cpu/step.rs",
+        &[shared!(MAX_EVENT_SPLITS), shared!(ROOT_ITERATIONS)],
+    ),
+    ("src/backends/cpu/crest.rs", &[shared!(CREST_ITERATIONS)]),
     (
         "src/fatigue/flanks.rs",
         &[
@@ -109,6 +116,10 @@ const _: () = assert!(
     "the WGSL state is written for 8 planets"
 );
 const _: () = assert!(MAX_PAIRS == 4, "the WGSL meshes hold their pairs in a vec4");
+const _: () = assert!(
+    CREST_ITERATIONS == 0,
+    "the WGSL dense output (backends/crest.wgsl) probes each bracket once"
+);
 const _: () = assert!(MAX_LEVELS <= 256, "the WGSL residue stacks hold levels in bytes");
 const _: () = {
     let mut i = 0;
@@ -148,7 +159,7 @@ macro_rules! shader {
 }
 
 /// The shader files in the order they are concatenated: each uses only what comes before.
-pub const SHADER_FILES: [(&str, &str); 17] = [
+pub const SHADER_FILES: [(&str, &str); 20] = [
     shader!("model/real.wgsl"),
     shader!("model/params.wgsl"),
     shader!("model/state.wgsl"),
@@ -156,6 +167,8 @@ pub const SHADER_FILES: [(&str, &str); 17] = [
     shader!("model/mesh.wgsl"),
     shader!("model/load.wgsl"),
     shader!("model/rhs.wgsl"),
+    shader!("model/branches.wgsl"),
+    shader!("model/dense.wgsl"),
     shader!("model/observe.wgsl"),
     shader!("stats/window.wgsl"),
     shader!("fatigue/levels.wgsl"),
@@ -164,6 +177,7 @@ pub const SHADER_FILES: [(&str, &str); 17] = [
     shader!("fatigue/sn.wgsl"),
     shader!("fatigue/flanks.wgsl"),
     shader!("fatigue/record.wgsl"),
+    shader!("backends/crest.wgsl"),
     shader!("backends/step.wgsl"),
     shader!("backends/run.wgsl"),
 ];
@@ -174,7 +188,7 @@ pub const ENTRY_POINT: &str = "advance";
 /// The buffers of the [`ENTRY_POINT`] module, in binding order: (binding in group 0, the WGSL
 /// global bound there). The host binds one buffer per entry, in this order; a test holds the
 /// table to the bindings of the assembled module.
-pub const BINDINGS: [(u32, &str); 13] = [
+pub const BINDINGS: [(u32, &str); 14] = [
     (0, "instances"),
     (1, "teeth"),
     (2, "pulses"),
@@ -188,6 +202,7 @@ pub const BINDINGS: [(u32, &str); 13] = [
     (10, "flank_damage"),
     (11, "histogram"),
     (12, "cell_damage"),
+    (13, "crests"),
 ];
 
 /// The pipeline constant that switches the fatigue counts on (`override FATIGUE` in

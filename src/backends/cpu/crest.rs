@@ -1,0 +1,204 @@
+//! Window extremes from dense output (MODEL.md §10, issue 11 item 2).
+//!
+//! CPU twin of `shaders/stats/crest.wgsl`.
+//!
+//! The end-of-step values miss a crest that falls between grid points (by `1 − cos(π·f·dt)`
+//! for a mode of frequency f). Each accepted (sub-)step is a piece with a cubic Hermite
+//! interpolant of the state; where three consecutive piece ends bracket an extreme of a
+//! quantity (the middle one is at least as high as both neighbours, for a maximum), the
+//! quantity is evaluated on the interpolated state at the vertex of the parabola through the
+//! three, and [`CREST_ITERATIONS`] times more at the vertex through the best three, each value
+//! offered to the statistics. A bracket whose middle value plus its rise over the lower
+//! neighbour cannot reach the running extreme is skipped: a crest exceeds the middle sample by
+//! less than that rise while a step samples a mode at least four times per period.
+
+use super::step::Piece;
+use crate::model::observe::observe;
+use crate::model::params::Params;
+use crate::model::real::Real;
+use crate::model::rhs::Eval;
+use crate::model::state::MAX_DIM;
+use crate::stats::window::{InstanceStats, Quantity};
+
+/// Parabolic refinements after the first vertex.
+pub const CREST_ITERATIONS: u32 = 0;
+
+/// A piece kept for the bracket at its end: where it lies and its interpolant's data.
+#[derive(Clone, Copy)]
+struct Kept<T> {
+    n: i64,
+    c0: f64,
+    c1: f64,
+    hold: f64,
+    phi_int: i64,
+    y0: [T; MAX_DIM],
+    f0: Eval<T>,
+    y1: [T; MAX_DIM],
+    f1: Eval<T>,
+}
+
+impl<T: Real> Kept<T> {
+    fn of(p: &Piece<T>) -> Self {
+        Kept {
+            n: p.n,
+            c0: p.c0,
+            c1: p.c1,
+            hold: p.hold,
+            phi_int: p.phi_int,
+            y0: *p.y0,
+            f0: *p.f0,
+            y1: *p.y1,
+            f1: *p.f1,
+        }
+    }
+    fn piece(&self) -> Piece<'_, T> {
+        Piece {
+            n: self.n,
+            c0: self.c0,
+            c1: self.c1,
+            hold: self.hold,
+            phi_int: self.phi_int,
+            y0: &self.y0,
+            f0: &self.f0,
+            y1: &self.y1,
+            f1: &self.f1,
+        }
+    }
+}
+
+/// The refinement state of one instance: the previous piece.
+pub struct Crests<T> {
+    prev: Option<Kept<T>>,
+}
+
+impl<T: Real> Default for Crests<T> {
+    fn default() -> Self {
+        Crests { prev: None }
+    }
+}
+
+/// A time as steps past state `base` (small, exact for the fractions used).
+#[inline]
+fn at(base: i64, n: i64, c: f64) -> f64 {
+    (n - base) as f64 + c
+}
+
+/// The vertex of the parabola through three points with `x1 < x2 < x3`, or `None` when they
+/// are collinear.
+#[inline]
+fn vertex((x1, f1): (f64, f64), (x2, f2): (f64, f64), (x3, f3): (f64, f64)) -> Option<f64> {
+    let a = (x2 - x1) * (f2 - f3);
+    let b = (x2 - x3) * (f2 - f1);
+    let den = a - b;
+    (den != 0.0).then(|| x2 - 0.5 * ((x2 - x1) * a - (x2 - x3) * b) / den)
+}
+
+impl<T: Real> Crests<T> {
+    /// Takes the next accepted piece: offers the values at its ends that lie off the grid
+    /// (the grid states are recorded by the caller) and refines every extreme bracketed at the
+    /// junction with the previous piece.
+    pub fn offer(&mut self, p: &Params<T>, piece: &Piece<T>, stats: &mut InstanceStats) {
+        let planets = p.planets;
+        let o0 = observe(p, piece.f0, 0.0);
+        let o1 = observe(p, piece.f1, 0.0);
+        for q in Quantity::all(planets) {
+            if piece.c0 > 0.0 {
+                if let Some(v) = q.of(&o0) {
+                    stats.offer(q, v, piece.n, piece.c0);
+                }
+            }
+            if piece.c1 < 1.0 {
+                if let Some(v) = q.of(&o1) {
+                    stats.offer(q, v, piece.n, piece.c1);
+                }
+            }
+        }
+        if let Some(prev) = &self.prev {
+            let a = observe(p, &prev.f0, 0.0);
+            let b = observe(p, &prev.f1, 0.0);
+            for q in Quantity::all(planets) {
+                let (Some(qa), Some(qb), Some(qc)) = (q.of(&a), q.of(&b), q.of(&o1)) else {
+                    continue;
+                };
+                // Maxima as they are, minima negated.
+                let s = if q.is_min() { -1.0 } else { 1.0 };
+                let (va, vb, vc) = (s * qa, s * qb, s * qc);
+                if vb < va || vb < vc {
+                    continue;
+                }
+                let reach = vb + (vb - va.min(vc));
+                if stats.current(q).is_some_and(|m| reach < s * m) {
+                    continue;
+                }
+                refine(p, q, s, prev, piece, (qa, qb, qc), stats);
+            }
+        }
+        self.prev = Some(Kept::of(piece));
+    }
+}
+
+/// Refines the extreme of `q` (sign `s`: 1 for maxima, −1 for minima) bracketed by the ends
+/// of `prev` and `cur`, offering every value found.
+fn refine<T: Real>(
+    p: &Params<T>,
+    q: Quantity,
+    s: f64,
+    prev: &Kept<T>,
+    cur: &Piece<T>,
+    (qa, qb, qc): (f64, f64, f64),
+    stats: &mut InstanceStats,
+) {
+    let base = prev.n;
+    let (ta, tb, tc) = (
+        at(base, prev.n, prev.c0),
+        at(base, prev.n, prev.c1),
+        at(base, cur.n, cur.c1),
+    );
+    let prev_piece = prev.piece();
+    let value_at = |t: f64| {
+        let (piece, t0, t1) = if t <= tb { (&prev_piece, ta, tb) } else { (cur, tb, tc) };
+        let theta = (t - t0) / (t1 - t0);
+        let value = q.of(&observe(p, &piece.eval_at(p, T::of(theta)), 0.0))?;
+        Some((value, piece.n, piece.c0 + theta * (piece.c1 - piece.c0)))
+    };
+    refine_bracket([(ta, qa), (tb, qb), (tc, qc)], s, &mut |t| {
+        let (value, n, c) = value_at(t)?;
+        stats.offer(q, value, n, c);
+        Some(value)
+    });
+}
+
+/// The parabolic refinement of an extreme (sign `s`: 1 for a maximum, −1 for a minimum)
+/// bracketed by three samples `(t, value)` with increasing `t`, the middle one at least as
+/// extreme as both neighbours: the quantity is evaluated (`value_at`, `None` to stop) at the
+/// vertex of the parabola through the three, then [`CREST_ITERATIONS`] times at the vertex
+/// through the best three. Returns the most extreme value found, samples included.
+pub fn refine_bracket(samples: [(f64, f64); 3], s: f64, value_at: &mut dyn FnMut(f64) -> Option<f64>) -> f64 {
+    let mut pts = samples.map(|(t, v)| (t, s * v));
+    let mut best = pts[1].1;
+    for _ in 0..=CREST_ITERATIONS {
+        let Some(v) = vertex(pts[0], pts[1], pts[2]) else {
+            break;
+        };
+        if !(v > pts[0].0 && v < pts[2].0) || v == pts[1].0 {
+            break;
+        }
+        let Some(value) = value_at(v) else {
+            break;
+        };
+        let fv = s * value;
+        best = best.max(fv);
+        pts = if fv >= pts[1].1 {
+            if v < pts[1].0 {
+                [pts[0], (v, fv), pts[1]]
+            } else {
+                [pts[1], (v, fv), pts[2]]
+            }
+        } else if v < pts[1].0 {
+            [(v, fv), pts[1], pts[2]]
+        } else {
+            [pts[0], pts[1], (v, fv)]
+        };
+    }
+    s * best
+}
