@@ -12,15 +12,15 @@
 //! `-- --test` runs 20 and 10 µs over a window shortened to 1.0–1.02 s, and two seam
 //! instances over 0.1–0.15 s.
 
-use drumdrive::backends::cpu::CpuBackend;
 use drumdrive::backends::cpu::run::integrate_instance;
+use drumdrive::backends::cpu::CpuBackend;
 use drumdrive::backends::Backend;
 use drumdrive::integration::{Fate, SeriesCase};
-use drumdrive::study::plan::StudyPlan;
-use rayon::prelude::*;
 use drumdrive::model::initial::initial_state;
 use drumdrive::scenario::Scenario;
 use drumdrive::stats::window::StatRecord;
+use drumdrive::study::plan::StudyPlan;
+use rayon::prelude::*;
 use std::time::Instant;
 
 const SCENARIO: &str = include_str!("../scenarios/paper-dynamic.toml");
@@ -90,7 +90,10 @@ fn seam_table(smoke: bool) {
     let runs: Vec<(f64, Vec<[f64; 4]>)> = dts.iter().map(|&dt| (dt, seam_at_step(dt, count, t_to))).collect();
     let reference = &runs.last().expect("a reference").1;
     println!();
-    println!("step_convergence: scenarios/seam-inclusions.toml, instances 0…{}, f64 CPU reference, window 0.1 s to {t_to} s", count - 1);
+    println!(
+        "step_convergence: scenarios/seam-inclusions.toml, instances 0…{}, f64 CPU reference, window 0.1 s to {t_to} s",
+        count - 1
+    );
     println!("| dt | largest |Δ peak sun–planet| | largest |Δ peak planet–ring| | largest |Δ motor speed drop| | steps at the exit bound, all instances |");
     println!("|---|---|---|---|---|");
     for (dt, rows) in &runs[..runs.len() - 1] {
@@ -102,7 +105,7 @@ fn seam_table(smoke: bool) {
         };
         let limited: f64 = rows.iter().map(|r| r[3]).sum();
         println!(
-            "| {:.1} µs | {:.4} % | {:.4} % | {:.4} % | {limited} |",
+            "| {:.2} µs | {:.4} % | {:.4} % | {:.4} % | {limited} |",
             dt * 1e6,
             worst(0),
             worst(1),
@@ -141,7 +144,7 @@ fn main() {
         let v = value(s);
         let rel = |k: usize| 100.0 * (v[k] - reference[k]) / reference[k];
         println!(
-            "| {:.1} µs | {:.0} N | {:+.3} % | {:.0} N | {:+.3} % | {:.6} rad/s | {:+.4} % | {:.2} | {} |",
+            "| {:.2} µs | {:.0} N | {:+.3} % | {:.0} N | {:+.3} % | {:.6} rad/s | {:+.4} % | {:.2} | {} |",
             dt * 1e6,
             v[0],
             rel(0),
