@@ -59,6 +59,30 @@ fn validate_passes_the_ci_study_in_f32_and_f64() {
 }
 
 #[test]
+fn validate_warns_of_a_step_above_the_recommended_one_and_says_the_exit_bound() {
+    if !gpu_present() {
+        return;
+    }
+    // 40 µs: under the stability limit, above the recommended 20.6 µs (issue 10 item 6).
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("coarse.toml");
+    let text = std::fs::read_to_string("scenarios/gpu-validate.toml")
+        .unwrap()
+        .replace("dt = 2.0e-5 ", "dt = 4.0e-5 ");
+    std::fs::write(&path, text).unwrap();
+    let r = drumdrive(&["validate", path.to_str().unwrap(), "--instances", "2"]);
+    let (stdout, stderr) = (String::from_utf8_lossy(&r.stdout), String::from_utf8_lossy(&r.stderr));
+    assert!(
+        stderr.contains("warning: ") && stderr.contains("run.dt = 0.00004 s is above the recommended step"),
+        "{stderr}"
+    );
+    assert!(
+        stdout.contains("steps at the bound of 4 exits per step: reference 0 in 0 of 2 instances, candidate 0 in 0"),
+        "{stdout}"
+    );
+}
+
+#[test]
 fn validate_exits_2_without_the_adapter_asked_for() {
     let r = drumdrive(&[
         "validate",

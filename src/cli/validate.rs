@@ -35,7 +35,10 @@ pub fn validate(
 /// Compares `candidate` with the CPU reference on the scenario's study instances.
 pub fn validate_on(scenario: &Path, instances: u64, candidate: &dyn Backend, out: Option<&Path>) -> ExitCode {
     let plan = match study_scenario(scenario, Some(instances)).map_err(anyhow::Error::from) {
-        Ok(s) => StudyPlan::new(&s).map_err(anyhow::Error::from),
+        Ok(s) => {
+            super::warn(&s);
+            StudyPlan::new(&s).map_err(anyhow::Error::from)
+        }
         Err(e) => Err(e),
     };
     let plan = match plan {
