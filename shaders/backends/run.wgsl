@@ -10,10 +10,8 @@
 // kept in `crests` between dispatches for the same reason.
 //
 // Loop budget: lavapipe silently ends every loop of an invocation after 65 535 passes counted
-// over all its loops. A dispatch counts the passes its steps may spend (each part at its bound,
-// src/backends/gpu/budget.rs) and stops before a step that could pass `pass_budget`; with
-// tuned steps per dispatch nothing is counted and the host sized them from the worst case.
-// `budget_probe` detects an exhausted budget afterwards.
+// over all its loops. The host sizes `steps_per_dispatch` from the worst-case passes per step
+// (src/backends/gpu/budget.rs), and `budget_probe` detects an exhausted budget afterwards.
 
 /// What one dispatch does; written by the host before each block of dispatches.
 struct Control {
