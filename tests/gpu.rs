@@ -108,22 +108,6 @@ fn the_baseline_takes_3_steps_per_dispatch() {
     assert_eq!((bounds.per_first_exit(), bounds.evaluations_per_step()), (332, 115));
     assert_eq!((bounds.per_step(), bounds.fixed()), (8933, 81));
     assert_eq!(bounds.steps_per_dispatch(), 3);
-    // Counted, a dispatch stops before a step that could pass 60 000 − 81 passes, and takes
-    // at most the 117 steps without exits that fit.
-    let plan = bounds.counted();
-    assert_eq!(
-        (plan.pass_budget, plan.step_passes, plan.steps_per_dispatch),
-        (59_919, 8933, 117)
-    );
-    assert_eq!(
-        (
-            plan.cost_evaluation,
-            plan.cost_exit,
-            plan.cost_piece,
-            plan.cost_step_end
-        ),
-        (108, 332, 54, 23)
-    );
 }
 
 #[test]

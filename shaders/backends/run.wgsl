@@ -28,19 +28,7 @@ struct Control {
     row_count: u32,
     // Passes of `budget_probe` (2; a uniform so that the driver cannot unroll the loop).
     probe_passes: u32,
-    // The loop passes this dispatch may spend on steps (u32 max: no limit, the steps per
-    // dispatch are the tuned ones), the most one step can spend, and what each part of a step
-    // is counted as (src/backends/gpu/budget.rs): a dispatch stops before a step that could
-    // pass the budget, and the host dispatches again.
-    pass_budget: u32,
-    step_passes: u32,
-    cost_evaluation: u32,
-    cost_exit: u32,
-    cost_piece: u32,
-    cost_step_end: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
+    pad: u32,
 }
 
 /// Whether this pipeline counts fatigue (shaders/fatigue/record.wgsl). A pipeline constant
@@ -136,9 +124,6 @@ fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
     var phase = st.phase;
     var cursor = advance_cursor(p.load, st.pulse_cursor, n);
     var status = RUNNING;
-    // Loop passes spent on steps (an upper bound), and whether the budget ended the dispatch.
-    var used = 0u;
-    var budget_spent = false;
     var none: Branches;
     let hold = real(0.5) * next_corner(p.load, cursor, i32(n), real(0));
     var k1 = evaluate(p, phase.cycles, y, stage_time(i32(n), real(0), hold), cursor, none, true);
@@ -165,14 +150,7 @@ fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
         if (n >= goal) {
             break;
         }
-        // The first step of a dispatch always runs (the probe catches a budget it passes).
-        if (used > 0u && control.pass_budget - min(used, control.pass_budget) < control.step_passes) {
-            budget_spent = true;
-            break;
-        }
-        let costs = PassCosts(control.cost_evaluation, control.cost_exit, control.cost_piece, control.cost_step_end);
-        let next = advance_step(p, phase, y, n, k1, cursor, &crest, &acc, control.window, &used, costs);
-        used += costs.step_end;
+        let next = advance_step(p, phase, y, n, k1, cursor, &crest, &acc, control.window);
         n += 1u;
         if (state_nonfinite(next.y)) {
             status = DIVERGED;
@@ -190,7 +168,7 @@ fn advance(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
     st.n = n;
     st.pulse_cursor = cursor;
     st.dispatches += 1u;
-    if (!complete || (status == RUNNING && n != goal && !budget_spent)) {
+    if (!complete || (status == RUNNING && n != goal)) {
         // The last state may have been evaluated with a cut loop: it does not count.
         st.status = SHORT;
         st.short_completed = n - n0 - select(0u, 1u, !complete && n > n0);

@@ -176,16 +176,6 @@ const AFTER_EXIT: u32 = 0u;
 // The piece ended at a pulse corner or the step's end.
 const AFTER_ACCEPT: u32 = 1u;
 
-/// What the parts of a step are counted as in loop passes (upper bounds; `PassCosts` in
-/// src/backends/gpu/budget.rs): a pass of the step's loop with its evaluation, locating an
-/// exit, a piece's dense output besides its probes, and the step's end with the record.
-struct PassCosts {
-    evaluation: u32,
-    exit: u32,
-    piece: u32,
-    step_end: u32,
-}
-
 /// Advances `(phase, y)` from step `n` to `n + 1` in sub-steps; `k1` is the evaluation at
 /// `(y, n)` on its own branches, the load read from pulse `cursor` on; `advance` in
 /// src/backends/cpu/step.rs, with the dense output of `Crests::offer`. The same sequence of
@@ -201,8 +191,6 @@ fn advance_step(
     crest: ptr<function, Crest>,
     acc: ptr<function, Accumulator>,
     w: Window,
-    used: ptr<function, u32>,
-    costs: PassCosts,
 ) -> Advanced {
     let step = i32(n);
     var phase = phase_in;
@@ -246,7 +234,6 @@ fn advance_step(
             cycles = probe.phi_int;
         }
         let e = evaluate(p, cycles, e_y, e_time, e_cursor, e_branches, e_natural);
-        *used += costs.evaluation;
         let h = (ce - c0) * p.dt;
         // Set by the passes below: the accepted piece goes to the dense output.
         var accepted = false;
@@ -282,7 +269,6 @@ fn advance_step(
                 } else if (f1.exits.any != 0u && splits < MAX_EVENT_SPLITS) {
                     splits += 1u;
                     theta = first_exit(p, phase.cycles, y, f0, sub.end, f1, h);
-                    *used += costs.exit;
                     job = PASS_PAST;
                     e_y = hermite(y, f0.deriv, sub.end, f1.deriv, h, theta);
                     e_time = stage_time(step, c0 + theta * (ce - c0), hold);
@@ -334,7 +320,6 @@ fn advance_step(
             q0 = quantities(p, f0);
             q1 = quantities(p, f1);
             offer_off_grid(p, piece, q0, q1, acc, w);
-            *used += costs.piece;
             probe = next_bracket(p, *crest, piece, q1, *acc, 0u);
         }
         if (accepted || job == PASS_PROBE) {

@@ -53,65 +53,18 @@
 //! which were there at the start of the dispatch, at most 2L − 1, or were pushed in it, at
 //! most one per sample): `F = 16N + 6` per state, and `(2N + 2)·L` once per dispatch.
 //!
-//! With a tuned number of steps (`Tuning::steps_per_dispatch`), a dispatch takes them all, so
-//! they must fit the worst case: `S = floor((32 768 − fixed) / per step)`. The baseline
-//! (N = 4, P_E = P_I = 2, one pulse with its corners on the grid, H = 2, C = 0): Eh = 36,
-//! En = 60, X = 3, F = 332, V = 115, R = 15, per step 8 933, fixed 81, S = 3; with fatigue on
-//! 64 levels per step 9 003, fixed 791, S = 3 (before issue 11's sub-steps: 161 per step,
-//! S = 203).
-//!
-//! By default a dispatch counts instead ([`DispatchPlan`], issue 11): each part of a step
-//! adds its own bound to a running count (a pass of the step's loop with its evaluation and
-//! the masked loops of the branches it skips, an exit located, a piece's dense output, the
-//! step's end), and a dispatch stops before a step whose worst case could take the count past
-//! [`COUNTED_BUDGET`] − fixed; the host dispatches again until every instance is at the
-//! block's end. The baseline then takes up to 117 steps per dispatch (a step without an exit
-//! is counted 509 passes; lavapipe measures about 450: 146 steps fit in 65 535 in the step
-//! guard test, 407 before the sub-steps). The probe still catches a count that falls short.
+//! Steps per dispatch `S = floor((32 768 − fixed) / per step)`. The baseline (N = 4,
+//! P_E = P_I = 2, one pulse with its corners on the grid, H = 2, C = 0): Eh = 36, En = 60,
+//! X = 3, F = 332, V = 115, R = 15, per step 8 933, fixed 81, S = 3; with fatigue on 64 levels
+//! per step 9 003, fixed 791, S = 3. The bound is the worst case (every exit taken, every
+//! quantity refined, issue 11): before the sub-steps it was 161 per step and S = 203, about
+//! what a step without an exit still makes.
 
 use crate::backends::cpu::step::{MAX_EVENT_SPLITS, ROOT_ITERATIONS};
 use crate::model::load::{Pulse, GRID_SNAP_STEPS};
 
-/// Loop passes one dispatch may use with a fixed number of steps: half of lavapipe's 65 535,
-/// a margin for the driver.
+/// Loop passes one dispatch may use: half of lavapipe's 65 535, a margin for the driver.
 pub const DISPATCH_BUDGET: u64 = 32_768;
-
-/// Loop passes a dispatch that counts its own may use: lavapipe's 65 535 less a margin for
-/// loops the counts leave out (none are known; the probe would catch one).
-pub const COUNTED_BUDGET: u64 = 60_000;
-
-/// Passes a pass of the step's loop may spend in the loops of its branches that no lane takes:
-/// lavapipe runs such a branch with every lane masked off, each of its loops for one pass
-/// (module docs). The branches of `advance_step` hold about 20 loops (locating an exit 9, the
-/// dense output's 8, the corner, cursor and piece loops); 40 leaves a margin.
-pub const MASKED_LOOPS: u64 = 40;
-
-/// How a dispatch counts the loop passes it spends (`Control` in `shaders/backends/run.wgsl`):
-/// each part of a step counted at its own upper bound, so that a dispatch can stop before a
-/// step that might pass [`COUNTED_BUDGET`] and take as many steps as actually fit (about 120
-/// for the baseline on lavapipe) instead of the 3 that the worst case of every step allows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct DispatchPlan {
-    /// The most steps one dispatch takes.
-    pub steps_per_dispatch: u32,
-    /// The passes a dispatch may spend on steps (`u32::MAX`: not counted, the steps per
-    /// dispatch as tuned).
-    pub pass_budget: u32,
-    /// The most passes one step can spend ([`LoopBounds::per_step`]).
-    pub step_passes: u32,
-    /// A pass of the step's loop with its evaluation, a corner loop, a probe's quantities and
-    /// one pass of every loop of the branches it does not take ([`MASKED_LOOPS`]):
-    /// `En + 1 + H + N + 1 + 40`.
-    pub cost_evaluation: u32,
-    /// Locating an exit: `F`.
-    pub cost_exit: u32,
-    /// A piece's dense output besides its probes: the two quantity loops, the offers and the
-    /// bracket scan with its resumptions, `2(N + 1) + 2(Q + 1) + Q`.
-    pub cost_piece: u32,
-    /// The step's end (cursor, corner and piece loops, the record, the dispatch loop's pass):
-    /// `3H + R + 2`.
-    pub cost_step_end: u32,
-}
 
 /// What bounds the loops of a chunk: the largest of each over its instances.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -202,37 +155,6 @@ impl LoopBounds {
     pub fn steps_per_dispatch(&self) -> u32 {
         let steps = DISPATCH_BUDGET.saturating_sub(self.fixed()) / self.per_step();
         steps.clamp(1, u32::MAX as u64) as u32
-    }
-
-    /// The plan of a dispatch that counts its passes ([`DispatchPlan`]): its steps capped where
-    /// steps without exits would fill [`COUNTED_BUDGET`].
-    pub fn counted(&self) -> DispatchPlan {
-        let (n, h) = (self.planets, self.hardness);
-        let q = 2 * n + 6;
-        let to_u32 = |x: u64| x.min(u32::MAX as u64) as u32;
-        let evaluation = self.per_natural_evaluation() + 1 + h + n + 1 + MASKED_LOOPS;
-        let piece = 2 * (n + 1) + 2 * (q + 1) + q;
-        let step_end = 3 * h + self.per_record() + 2;
-        let budget = COUNTED_BUDGET.saturating_sub(self.fixed());
-        let plain_step = 4 * evaluation + piece + step_end;
-        DispatchPlan {
-            steps_per_dispatch: to_u32((budget / plain_step).max(1)),
-            pass_budget: to_u32(budget),
-            step_passes: to_u32(self.per_step()),
-            cost_evaluation: to_u32(evaluation),
-            cost_exit: to_u32(self.per_first_exit()),
-            cost_piece: to_u32(piece),
-            cost_step_end: to_u32(step_end),
-        }
-    }
-
-    /// The plan of a dispatch of exactly `steps` steps (a tuned count): nothing counted.
-    pub fn fixed_steps(&self, steps: u32) -> DispatchPlan {
-        DispatchPlan {
-            steps_per_dispatch: steps,
-            pass_budget: u32::MAX,
-            ..self.counted()
-        }
     }
 }
 

@@ -2,7 +2,6 @@
 //! dispatches (with the fatigue histogram drained before any u32 cell can overflow), and
 //! reading results back.
 
-use super::budget::DispatchPlan;
 use super::context::{read_buffer, wait};
 use super::error::GpuError;
 use super::fatigue::ChunkFatigue;
@@ -224,35 +223,6 @@ impl GpuStudyRunner {
         Ok(())
     }
 
-    /// Runs dispatches ([`Self::advance_counting`]) until no instance is still running short of
-    /// `control.n_stop`, starting from state `n` (every instance's): a dispatch that counts its
-    /// loop passes may stop early (`DispatchPlan`), so after the dispatches planned from `n`
-    /// the states are read and those of the slowest instance planned again. Returns the states.
-    pub(super) fn advance_to_stop<R: GpuReal>(
-        &self,
-        chunk: &DeviceChunk,
-        control: &Control,
-        n: u32,
-        fatigue: Option<&ChunkFatigue>,
-        mut totals: Option<&mut Vec<u64>>,
-    ) -> Result<Vec<InstanceState<R>>, GpuError> {
-        let mut from = n;
-        loop {
-            let count = dispatches(from, control.n_stop, control.steps_per_dispatch);
-            self.advance_counting(chunk, control, count, fatigue, totals.as_deref_mut())?;
-            let states: Vec<InstanceState<R>> = self.read(&chunk.states)?;
-            let lagging = states[..chunk.count as usize]
-                .iter()
-                .filter(|s| s.status == RUNNING && s.n < control.n_stop)
-                .map(|s| s.n)
-                .min();
-            match lagging {
-                Some(n) => from = n,
-                None => return Ok(states),
-            }
-        }
-    }
-
     /// Waits for submission `index` (all work when `None`).
     fn wait(&self, index: Option<wgpu::SubmissionIndex>) -> Result<(), GpuError> {
         wait(&self.device, &self.events, index)
@@ -284,7 +254,7 @@ pub(super) fn per_instance_sizes<R: GpuReal>() -> [u64; 4] {
 pub(super) fn control(
     chunk: &DeviceChunk,
     w: &CpuWindow,
-    plan: &DispatchPlan,
+    steps_per_dispatch: u32,
     n_stop: u32,
     record_every: u32,
     row_base: u32,
@@ -298,20 +268,12 @@ pub(super) fn control(
             pad: 0,
         },
         count: chunk.count,
-        steps_per_dispatch: plan.steps_per_dispatch,
+        steps_per_dispatch,
         n_stop,
         record_every,
         row_base,
         row_count,
         probe_passes: PROBE_PASSES,
-        pass_budget: plan.pass_budget,
-        step_passes: plan.step_passes,
-        cost_evaluation: plan.cost_evaluation,
-        cost_exit: plan.cost_exit,
-        cost_piece: plan.cost_piece,
-        cost_step_end: plan.cost_step_end,
-        pad0: 0,
-        pad1: 0,
-        pad2: 0,
+        pad: 0,
     })
 }

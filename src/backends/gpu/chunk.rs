@@ -2,7 +2,7 @@
 //! tables, pulses and fatigue buffers fit the device, one invocation per instance,
 //! parameters uploaded once per chunk, statistics read back at the end of the window.
 
-use super::buffers::control;
+use super::buffers::{control, dispatches};
 use super::error::GpuError;
 use super::fatigue::ChunkFatigue;
 use super::layout::*;
@@ -218,10 +218,16 @@ impl GpuStudyRunner {
     ) -> Result<Executed<R>, GpuError> {
         let n_to = to_u32(window.n_to, "the window's end")?;
         let chunk = self.upload(tables, members, 0, fatigue)?;
-        let plan = self.dispatch_plan(members);
-        let control = control(&chunk, window, &plan, n_to, 0, 0, 0)?;
+        let steps = self.steps_per_dispatch(members);
+        let control = control(&chunk, window, steps, n_to, 0, 0, 0)?;
         let mut histogram = fatigue.map(|f| vec![0u64; f.histogram_len()]);
-        let states = self.advance_to_stop::<R>(&chunk, &control, 0, fatigue, histogram.as_mut())?;
+        self.advance_counting(
+            &chunk,
+            &control,
+            dispatches(0, n_to, steps),
+            fatigue,
+            histogram.as_mut(),
+        )?;
         let fatigue = match (fatigue, histogram) {
             (Some(f), Some(histogram)) => Some(FatigueReadback {
                 accs: self.read(&chunk.fatigue)?,
@@ -236,7 +242,7 @@ impl GpuStudyRunner {
             _ => None,
         };
         Ok(Executed {
-            states,
+            states: self.read(&chunk.states)?,
             accumulators: self.read(&chunk.accumulators)?,
             fatigue,
         })

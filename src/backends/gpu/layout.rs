@@ -422,15 +422,7 @@ gpu_struct! {
         row_base: u32,
         row_count: u32,
         probe_passes: u32,
-        pass_budget: u32,
-        step_passes: u32,
-        cost_evaluation: u32,
-        cost_exit: u32,
-        cost_piece: u32,
-        cost_step_end: u32,
-        pad0: u32,
-        pad1: u32,
-        pad2: u32,
+        pad: u32,
     }
 }
 

@@ -13,7 +13,7 @@
 //! depend on the order of the atomic additions; the spectra of a study are therefore the
 //! same for any chunking too, once the chunks' sums are added.
 
-use super::budget::{DispatchPlan, LoopBounds};
+use super::budget::LoopBounds;
 use super::buffers::per_instance_sizes;
 use super::context::{DeviceEvents, GpuContext};
 use super::error::GpuError;
@@ -27,9 +27,8 @@ use std::sync::Arc;
 pub const DEFAULT_CHUNK: usize = 32_768;
 
 /// How the work is cut: instances per chunk and steps per dispatch (`None`: from the device
-/// limits, and dispatches that count their loop passes against the budget). Tuned steps per
-/// dispatch are taken as given, uncounted: above the budget they make lavapipe end a dispatch
-/// early, which the step guard reports.
+/// limits and the loop budget). Steps per dispatch above the budget make lavapipe end a
+/// dispatch early, which the step guard reports.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Tuning {
     pub chunk: Option<usize>,
@@ -142,14 +141,12 @@ impl GpuStudyRunner {
         cap.min(per_binding).min(per_dispatch).max(1) as usize
     }
 
-    /// The tuned steps per dispatch (taken as given), or dispatches that count their loop
-    /// passes against the budget of `packed` ([`LoopBounds::counted`]).
-    pub(super) fn dispatch_plan<R: GpuReal>(&self, packed: &[&Packed<R>]) -> DispatchPlan {
+    /// The tuned steps per dispatch, or the most the loop budget allows for `packed`.
+    pub(super) fn steps_per_dispatch<R: GpuReal>(&self, packed: &[&Packed<R>]) -> u32 {
         let bounds = packed.iter().fold(LoopBounds::default(), |b, p| b.max(p.bounds));
-        match self.tuning.steps_per_dispatch {
-            Some(steps) => bounds.fixed_steps(steps),
-            None => bounds.counted(),
-        }
+        self.tuning
+            .steps_per_dispatch
+            .unwrap_or_else(|| bounds.steps_per_dispatch())
     }
 }
 

@@ -1,7 +1,7 @@
 //! A single time series on the GPU (`run --backend gpu`): one invocation, rows recorded in
 //! blocks read back between dispatches, widened to f64.
 
-use super::buffers::control;
+use super::buffers::{control, dispatches};
 use super::error::GpuError;
 use super::fatigue::ChunkFatigue;
 use super::layout::*;
@@ -50,7 +50,7 @@ impl GpuStudyRunner {
             (steps / record_every + 1).min(ROWS_PER_BLOCK) as u32
         };
         let chunk = self.upload(&[&packed], &[&packed], block_rows, fatigue.as_ref())?;
-        let plan = self.dispatch_plan(&[&packed]);
+        let steps_per_dispatch = self.steps_per_dispatch(&[&packed]);
         let mut histogram = fatigue.map(|f| vec![0u64; f.histogram_len()]);
         let mut series = TimeSeries::new(params.planets, params.motor.has_currents);
         let (mut n, mut row_base) = (0u32, 0u32);
@@ -60,9 +60,10 @@ impl GpuStudyRunner {
             } else {
                 last.min((row_base + block_rows - 1).saturating_mul(every))
             };
-            let control = control(&chunk, &window, &plan, n_stop, every, row_base, block_rows)?;
-            let state: InstanceState<R> =
-                self.advance_to_stop::<R>(&chunk, &control, n, fatigue.as_ref(), histogram.as_mut())?[0];
+            let control = control(&chunk, &window, steps_per_dispatch, n_stop, every, row_base, block_rows)?;
+            let count = dispatches(n, n_stop, steps_per_dispatch);
+            self.advance_counting(&chunk, &control, count, fatigue.as_ref(), histogram.as_mut())?;
+            let state: InstanceState<R> = self.read(&chunk.states)?[0];
             // The last state recorded: a divergence's own state is not.
             let recorded = if state.status == DIVERGED {
                 state.n.checked_sub(1)
