@@ -99,6 +99,8 @@ fn fold_break(seg: vec2<real>, b: real, x: real) -> vec2<real> {
 /// breaks: 0, 1, each pair's zone exit `ε − j` and relief corners `ξr·ε − j`, `(1 − ξr)·ε − j`;
 /// `MeshLaw::segment_at`.
 fn segment_at(law: MeshLaw, x: real) -> vec2<real> {
+    // ε = 1/(1/ε): the shader's law has no ε of its own; a break a rounding away from the
+    // CPU's moves an exit by a rounding.
     let eps = real(1) / law.inv_eps;
     var seg = vec2<real>(real(0), real(1));
     for (var j = 0u; j < law.pairs; j++) {
@@ -239,14 +241,9 @@ fn evaluate_mesh(law: MeshLaw, pos: MeshPosition, delta: real, delta_rate: real,
         if (shape == 0u) {
             break;
         }
-        let xi = (frac + real(j)) * law.inv_eps;
         out.state.in_zone |= 1u << j;
-        let m = cycle - i32(j);
-        let t1 = teeth[pos.base1 + rem_euclid(m + pos.offset1, pos.count1)];
-        let t2 = teeth[pos.base2 + rem_euclid(m + pos.offset2, pos.count2)];
-        let sc = sin_cos_turns(xi);
-        let e = tooth_error_at(t1, sc.x, sc.y) + tooth_error_at(t2, sc.x, sc.y);
-        let kp = pair_stiffness_on(law, xi, shape);
+        let e = pair_error(law, pos, cycle, frac, j);
+        let kp = pair_stiffness_on(law, (frac + real(j)) * law.inv_eps, shape);
         let dj = delta - e;
         if (dj > real(0)) {
             out.state.contact |= 1u << j;
@@ -328,7 +325,7 @@ fn mesh_exit_value(law: MeshLaw, pos: MeshPosition, delta: real, delta_rate: rea
     return side_exit(side_of(branch.sides, j), which, d, front, back, law);
 }
 
-/// Pair i's profile error `e1 + e2` at the held cycle and fraction.
+/// Pair i's profile error `e1 + e2` at the mesh's cycle and fraction (`pair_terms`).
 fn pair_error(law: MeshLaw, pos: MeshPosition, cycle: i32, frac: real, i: u32) -> real {
     let xi = (frac + real(i)) * law.inv_eps;
     let m = cycle - i32(i);

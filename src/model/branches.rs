@@ -74,18 +74,12 @@ impl Exits {
         self.floor || self.table || self.sp.iter().chain(&self.pr).any(|&m| m != 0)
     }
 
-    /// Every exit, in a fixed order (sun–planet meshes, planet–ring meshes, each by bit, then
-    /// the floor and the table): `omega_m` and the branches tell the table's direction.
-    pub fn each<T: Real>(
-        &self,
-        planets: usize,
-        omega_m: T,
-        branches: &Branches<T>,
-        p: &Params<T>,
-        mut f: impl FnMut(Exit),
-    ) {
+    /// Every exit of an instance of `p`, in a fixed order (sun–planet meshes, planet–ring
+    /// meshes, each by bit, then the floor and the table): `omega_m` and the branches tell the
+    /// table's direction.
+    pub fn each<T: Real>(&self, p: &Params<T>, omega_m: T, branches: &Branches<T>, mut f: impl FnMut(Exit)) {
         for (ring, masks) in [(false, &self.sp), (true, &self.pr)] {
-            for (planet, &mask) in masks.iter().enumerate().take(planets) {
+            for (planet, &mask) in masks.iter().enumerate().take(p.planets) {
                 let mut m = mask;
                 while m != 0 {
                     let bit = m & m.wrapping_neg();

@@ -463,14 +463,8 @@ pub fn evaluate_on<T: Real>(
         if !in_zone {
             break;
         }
-        let xi = (frac + T::of(j as f64)) * law.inv_eps;
         out.state.in_zone |= 1 << j;
-        let m = cycle.wrapping_sub(j as i64);
-        let t1 = m.wrapping_add(pos.offset1).rem_euclid(teeth1.len() as i64) as usize;
-        let t2 = m.wrapping_add(pos.offset2).rem_euclid(teeth2.len() as i64) as usize;
-        let (s, c) = (T::TAU() * xi).sin_cos();
-        let e = teeth1[t1].at(s, c) + teeth2[t2].at(s, c);
-        let kp = law.pair_stiffness_on(xi, ramp);
+        let (e, kp) = pair_terms(law, pos, teeth1, teeth2, (cycle, frac), j, ramp);
         let dj = delta - e;
         if dj > zero {
             out.state.contact |= 1 << j;
@@ -500,6 +494,29 @@ pub fn evaluate_on<T: Real>(
         }
     }
     out
+}
+
+/// Pair j's profile error `e1 + e2` and stiffness at the mesh's `(cycle, frac)` with relief
+/// ramp `ramp` (MODEL.md §2): `ξj = (frac + j)/ε`, teeth `(cycle − j + offset) mod z`.
+#[inline(always)]
+fn pair_terms<T: Real>(
+    law: &MeshLaw<T>,
+    pos: &MeshPosition<T>,
+    teeth1: &[ToothError<T>],
+    teeth2: &[ToothError<T>],
+    (cycle, frac): (i64, T),
+    j: usize,
+    ramp: Option<bool>,
+) -> (T, T) {
+    let xi = (frac + T::of(j as f64)) * law.inv_eps;
+    let m = cycle.wrapping_sub(j as i64);
+    let t1 = m.wrapping_add(pos.offset1).rem_euclid(teeth1.len() as i64) as usize;
+    let t2 = m.wrapping_add(pos.offset2).rem_euclid(teeth2.len() as i64) as usize;
+    let (s, c) = (T::TAU() * xi).sin_cos();
+    (
+        teeth1[t1].at(s, c) + teeth2[t2].at(s, c),
+        law.pair_stiffness_on(xi, ramp),
+    )
 }
 
 /// Sets a natural contact's side, or tests a held one: the exit bits of contact `j`.
@@ -547,15 +564,7 @@ pub fn exit_value<T: Real>(
     let mid = T::of(0.5) * (branch.lo + branch.hi);
     let pair_terms = |j: usize| {
         let (_, ramp) = law.pair_shape(mid, j);
-        let xi = (frac + T::of(j as f64)) * law.inv_eps;
-        let m = branch.cycle.wrapping_sub(j as i64);
-        let t1 = m.wrapping_add(pos.offset1).rem_euclid(teeth1.len() as i64) as usize;
-        let t2 = m.wrapping_add(pos.offset2).rem_euclid(teeth2.len() as i64) as usize;
-        let (s, c) = (T::TAU() * xi).sin_cos();
-        (
-            teeth1[t1].at(s, c) + teeth2[t2].at(s, c),
-            law.pair_stiffness_on(xi, ramp),
-        )
+        pair_terms(law, pos, teeth1, teeth2, (branch.cycle, frac), j, ramp)
     };
     let (d, k, c) = if law.mean_variant {
         let (mut k_sum, mut ke_sum) = (zero, zero);

@@ -305,28 +305,20 @@ impl InstanceStats {
             self.separations_sp += sep_sp as u64;
             self.separations_pr += sep_pr as u64;
         }
-        for k in 0..self.planets {
-            Extreme::offer_max(&mut self.peak_sp, o.sp[k], (n, 0.0), k);
-            Extreme::offer_max(&mut self.peak_pr, o.pr[k], (n, 0.0), k);
-        }
         let before = self.min_motor_speed;
-        Extreme::offer_min(&mut self.min_motor_speed, o.motor_speed, (n, 0.0));
-        if self.min_motor_speed != before {
-            self.recovery_step = None;
-        } else if self.recovery_step.is_none() {
+        for q in Quantity::all(self.planets) {
+            if let Some(v) = q.of(o) {
+                self.offer(q, v, n, 0.0);
+            }
+        }
+        // A new minimum restarted the recovery (in `offer`); else it may recover here.
+        if self.min_motor_speed == before && self.recovery_step.is_none() {
             if let (Some(reference), Some(min)) = (self.steady_sums.means(), self.min_motor_speed) {
                 let ref_speed = reference.motor_speed;
                 if o.motor_speed >= ref_speed - 0.1 * (ref_speed - min.value) {
                     self.recovery_step = Some(n);
                 }
             }
-        }
-        Extreme::offer_min(&mut self.min_drum_speed, o.drum_speed, (n, 0.0));
-        Extreme::offer_max(&mut self.peak_motor_torque, o.motor_torque, (n, 0.0), 0);
-        Extreme::offer_max(&mut self.peak_sun_torque, o.sun_torque, (n, 0.0), 0);
-        if let Some(c) = o.currents {
-            Extreme::offer_max(&mut self.peak_current_amp, c.amp, (n, 0.0), 0);
-            Extreme::offer_max(&mut self.peak_isd, c.d, (n, 0.0), 0);
         }
         if self.stall_step.is_none() && n > 0 && o.slip > self.sk {
             self.stall_step = Some(n);

@@ -41,8 +41,9 @@ pub struct Check {
 /// The f32 shaders' rule for the peak mesh forces, `(relative, floor in N)`: 2e-4 + 10 N
 /// (issue 11 item 3). With every discontinuity stepped to and the peaks from dense output, f32
 /// on lavapipe matches the f64 reference to 1.7e-5 (sun–planet) and 2.0e-5 (planet–ring) over
-/// 128 instances of the seam study shortened to 0.1–0.3 s, at most 2.4 N, and to 2.7e-6 on the
-/// GPU tests' cases: a tenth of the rule or less. Before, the rule was 1 % + 100 N
+/// 128 instances of the seam study shortened to 0.1–0.3 s, at most 2.4 N (`drumdrive validate`
+/// on `scenarios/seam-inclusions.toml` with `t_to = 0.3`, `--instances 128`, 2026-12-18, AMD
+/// EPYC guest), and to 2.7e-6 on the cases of `tests/gpu.rs`: a tenth of the rule or less. Before, the rule was 1 % + 100 N
 /// and 2.5 % of those instances missed it.
 pub const PEAK_FORCE_F32: (f64, f64) = (2e-4, 10.0);
 

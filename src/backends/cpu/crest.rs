@@ -13,7 +13,7 @@
 //! less than that rise while a step samples a mode at least four times per period.
 
 use super::step::Piece;
-use crate::model::observe::observe;
+use crate::model::observe::{observe, Observation};
 use crate::model::params::Params;
 use crate::model::real::Real;
 use crate::model::rhs::Eval;
@@ -23,9 +23,12 @@ use crate::stats::window::{InstanceStats, Quantity};
 /// Parabolic refinements after the first vertex.
 pub const CREST_ITERATIONS: u32 = 0;
 
-/// A piece kept for the bracket at its end: where it lies and its interpolant's data.
+/// A piece kept for the bracket at its end: where it lies, its interpolant's data and its
+/// end observations (the bracket's first two samples).
 #[derive(Clone, Copy)]
 struct Kept<T> {
+    o0: Observation,
+    o1: Observation,
     n: i64,
     c0: f64,
     c1: f64,
@@ -38,8 +41,10 @@ struct Kept<T> {
 }
 
 impl<T: Real> Kept<T> {
-    fn of(p: &Piece<T>) -> Self {
+    fn of(p: &Piece<T>, (o0, o1): (Observation, Observation)) -> Self {
         Kept {
+            o0,
+            o1,
             n: p.n,
             c0: p.c0,
             c1: p.c1,
@@ -114,10 +119,9 @@ impl<T: Real> Crests<T> {
             }
         }
         if let Some(prev) = &self.prev {
-            let a = observe(p, &prev.f0, 0.0);
-            let b = observe(p, &prev.f1, 0.0);
+            let (a, b) = (&prev.o0, &prev.o1);
             for q in Quantity::all(planets) {
-                let (Some(qa), Some(qb), Some(qc)) = (q.of(&a), q.of(&b), q.of(&o1)) else {
+                let (Some(qa), Some(qb), Some(qc)) = (q.of(a), q.of(b), q.of(&o1)) else {
                     continue;
                 };
                 // Maxima as they are, minima negated.
@@ -133,7 +137,7 @@ impl<T: Real> Crests<T> {
                 refine(p, q, s, prev, piece, (qa, qb, qc), stats);
             }
         }
-        self.prev = Some(Kept::of(piece));
+        self.prev = Some(Kept::of(piece, (o0, o1)));
     }
 }
 

@@ -26,8 +26,10 @@ use crate::model::real::Real;
 use crate::model::rhs::{evaluate, Eval};
 use crate::model::state::{Layout, State, MAX_DIM, PHI};
 
-/// Most exits stepped to within one step. Four covers every case met in the shipped scenarios
-/// (a step holds at most two exits there at 20 µs); more are counted per instance.
+/// Most exits stepped to within one step; a step that needs more is counted per instance. At
+/// 20 µs, 6 of the 1.8 million steps of 32 seam instances reach it and none of the paper's
+/// cases; with 2, 547 steps of 8 seam instances did and their peaks moved by 0.5 %
+/// (`cargo bench --bench step_convergence`, 2026-12-18, AMD EPYC guest).
 pub const MAX_EVENT_SPLITS: u32 = 4;
 
 /// Illinois iterations that refine an exit time after the linear guess. The exit functions
@@ -162,7 +164,7 @@ fn first_exit<T: Real>(
     let b = &f0.branches;
     let mut first: Option<(T, Exit, T, T)> = None;
     let mut at_start = false;
-    f1.exits.each(p.planets, f1.omega_m, &f1.branches, p, |exit: Exit| {
+    f1.exits.each(p, f1.omega_m, &f1.branches, |exit: Exit| {
         let (g0, left) = exit_value(p, phi_int, y0, b, exit);
         at_start |= left;
         let (g1, _) = exit_value(p, phi_int, y1, b, exit);
