@@ -5,7 +5,7 @@
 //! small fraction so that nothing large meets anything small, MODEL.md §6), its rigid
 //! line-of-action compression `δ` and rate `δ̇`.
 
-use super::real::Real;
+use super::real::{sin_cos_turns, Real};
 
 /// Most tooth pairs a contact zone can hold (`ceil(ε)`; ε < 4 is validated).
 pub const MAX_PAIRS: usize = 4;
@@ -28,8 +28,8 @@ impl ToothError<f64> {
     pub fn new(f_pt: f64, f_fa: f64, phi: f64) -> Self {
         ToothError {
             pt: f_pt,
-            a: f_fa * phi.cos(),
-            b: f_fa * phi.sin(),
+            a: f_fa * libm::cos(phi),
+            b: f_fa * libm::sin(phi),
         }
     }
 
@@ -512,7 +512,7 @@ fn pair_terms<T: Real>(
     let m = cycle.wrapping_sub(j as i64);
     let t1 = m.wrapping_add(pos.offset1).rem_euclid(teeth1.len() as i64) as usize;
     let t2 = m.wrapping_add(pos.offset2).rem_euclid(teeth2.len() as i64) as usize;
-    let (s, c) = (T::TAU() * xi).sin_cos();
+    let (s, c) = sin_cos_turns(xi);
     (
         teeth1[t1].at(s, c) + teeth2[t2].at(s, c),
         law.pair_stiffness_on(xi, ramp),

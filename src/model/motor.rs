@@ -75,13 +75,13 @@ impl Circuit {
 
     /// Breakdown slip `sk = Rr / sqrt(Rth² + (Xth + Xlr)²)` (MODEL.md §9).
     pub fn breakdown_slip(&self) -> f64 {
-        self.rr / self.rth.hypot(self.xth + self.xlr)
+        self.rr / libm::hypot(self.rth, self.xth + self.xlr)
     }
 
     /// Breakdown torque `Mk = 3·Uth² / (2·ωs·(Rth + sqrt(Rth² + (Xth + Xlr)²)))`, N·m
     /// (MODEL.md §9).
     pub fn breakdown_torque(&self) -> f64 {
-        3.0 * self.uth * self.uth / (2.0 * self.omega_s * (self.rth + self.rth.hypot(self.xth + self.xlr)))
+        3.0 * self.uth * self.uth / (2.0 * self.omega_s * (self.rth + libm::hypot(self.rth, self.xth + self.xlr)))
     }
 
     /// Rotor branch admittance `1/(Rr/s + jXlr) = s/(Rr + j·s·Xlr)`, S (finite at s = 0).

@@ -57,10 +57,10 @@ pub fn observe<T: Real>(p: &Params<T>, e: &Eval<T>, t: f64) -> Observation {
     let currents = dq.map(|(d, q)| {
         let theta = p.motor.circuit.omega_e * t;
         Currents {
-            a: d * theta.cos() - q * theta.sin(),
+            a: d * libm::cos(theta) - q * libm::sin(theta),
             d,
             q,
-            amp: d.hypot(q),
+            amp: libm::hypot(d, q),
         }
     });
     Observation {

@@ -21,7 +21,7 @@ pub struct Geometry {
 
 impl Geometry {
     pub fn new(d: &PlanetaryDesign) -> Self {
-        let half_cos = d.module * d.alpha.cos() / 2.0;
+        let half_cos = d.module * libm::cos(d.alpha) / 2.0;
         let (zs, zp, zr) = (d.zs as f64, d.zp as f64, d.zr as f64);
         Geometry {
             rbs: half_cos * zs,
@@ -36,7 +36,7 @@ impl Geometry {
 
 /// Base pitch `pb = π·m·cos α`, m.
 fn base_pitch(d: &PlanetaryDesign) -> f64 {
-    std::f64::consts::PI * d.module * d.alpha.cos()
+    std::f64::consts::PI * d.module * libm::cos(d.alpha)
 }
 
 /// Sun–planet contact ratio with standard addenda (MODEL.md §2):
@@ -45,11 +45,11 @@ pub fn contact_ratio_external(d: &PlanetaryDesign) -> f64 {
     let m = d.module;
     let path = |z: u32| {
         let r = m * z as f64 / 2.0;
-        let (ra, rb) = (r + m, r * d.alpha.cos());
+        let (ra, rb) = (r + m, r * libm::cos(d.alpha));
         (ra * ra - rb * rb).sqrt()
     };
     let rc = m * (d.zs + d.zp) as f64 / 2.0;
-    (path(d.zs) + path(d.zp) - rc * d.alpha.sin()) / base_pitch(d)
+    (path(d.zs) + path(d.zp) - rc * libm::sin(d.alpha)) / base_pitch(d)
 }
 
 /// Planet–ring contact ratio with standard addenda (MODEL.md §2):
@@ -57,10 +57,10 @@ pub fn contact_ratio_external(d: &PlanetaryDesign) -> f64 {
 pub fn contact_ratio_internal(d: &PlanetaryDesign) -> f64 {
     let m = d.module;
     let (rp, rr) = (m * d.zp as f64 / 2.0, m * d.zr as f64 / 2.0);
-    let (rap, rbp) = (rp + m, rp * d.alpha.cos());
-    let (rar, rbr) = (rr - m, rr * d.alpha.cos());
+    let (rap, rbp) = (rp + m, rp * libm::cos(d.alpha));
+    let (rar, rbr) = (rr - m, rr * libm::cos(d.alpha));
     let rc = m * (d.zs + d.zp) as f64 / 2.0;
-    ((rap * rap - rbp * rbp).sqrt() - (rar * rar - rbr * rbr).sqrt() + rc * d.alpha.sin()) / base_pitch(d)
+    ((rap * rap - rbp * rbp).sqrt() - (rar * rar - rbr * rbr).sqrt() + rc * libm::sin(d.alpha)) / base_pitch(d)
 }
 
 /// Exact kinematic ratios of the rigid-body motion, `Θj = Kj·θc + qj` (MODEL.md §6).

@@ -16,7 +16,7 @@ use super::mesh::{evaluate_on as mesh, Hold, MeshBranch, MeshPosition, MeshState
 use super::motor::{stator_currents, MotorLaw, OutsideTable};
 use super::params::Params;
 use super::planetary::MAX_PLANETS;
-use super::real::Real;
+use super::real::{sin_cos_turns, Real, INV_TWO_PI};
 use super::state::{Layout, State, MAX_DIM, OMEGA_C, PHI, QD, QM, QP, QR, QS};
 
 /// Forces, torques and the state derivative at one instant.
@@ -231,6 +231,7 @@ fn eval_mesh<T: Real>(
 /// `Md = M0·h(t)·(ωd0/max(ωd, 0.05·ωd0))^β + M0·apick·sin(npick·θd)` (MODEL.md §5), with the
 /// drum angle `θd = 2π·Φ/zr + qd` formed from Φ's integer part reduced modulo `zr` first.
 /// The floor is a branch (MODEL.md §10): engaged when `ωd < 0.05·ωd0`, or held as given.
+/// The power is `libm`'s and the sine [`sin_cos_turns`] (the same bits on every platform).
 /// Returns the load, whether the floor is engaged, and whether a held floor has been left.
 #[inline]
 fn drum_load<T: Real>(
@@ -251,7 +252,7 @@ fn drum_load<T: Real>(
         let floor = held_floor.unwrap_or(below);
         let speed = if floor { l.omega_floor } else { omega_d };
         (
-            (l.omega_d0 / speed).powf(l.beta),
+            (l.omega_d0 / speed).pow(l.beta),
             floor,
             held_floor.is_some() && floor != below,
         )
@@ -261,7 +262,7 @@ fn drum_load<T: Real>(
     } else {
         let cycles = T::of(phi_int.rem_euclid(l.zr) as f64) + y[PHI];
         let theta_d = p.mech.two_pi_zr * cycles + y[lay.q(QD)];
-        l.pick * (l.n_pick * theta_d).sin()
+        l.pick * sin_cos_turns(l.n_pick * theta_d * T::of(INV_TWO_PI)).0
     };
     (base * speed_factor + ripple, floor, left)
 }

@@ -109,7 +109,7 @@ fn planets(out: &mut Issues, g: &PlanetaryDesign) {
     }
     if g.n >= 2 {
         let rc = g.module * f64::from(g.zs + g.zp) / 2.0;
-        let spacing = 2.0 * rc * (PI / f64::from(g.n)).sin();
+        let spacing = 2.0 * rc * libm::sin(PI / f64::from(g.n));
         let tip_diameter = 2.0 * (g.module * f64::from(g.zp) / 2.0 + g.module);
         if spacing <= tip_diameter {
             let rule = format!(

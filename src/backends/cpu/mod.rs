@@ -36,8 +36,10 @@ impl Backend for CpuBackend {
         Precision::F64
     }
 
+    /// The transcendental functions the rows were computed with (`drumdrive.math`), so that
+    /// the compute id tells rows of the project's own sine from the platform's (issue 12).
     fn provenance(&self) -> Vec<(String, String)> {
-        Vec::new()
+        vec![("drumdrive.math".into(), crate::model::real::MATH.into())]
     }
 
     fn default_batch(&self) -> usize {

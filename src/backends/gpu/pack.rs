@@ -203,7 +203,7 @@ fn reference<R: GpuReal>(p: &Params<f64>) -> StatReference<R> {
         motor_torque: c(p.load.m0 / p.ratios.km),
         sun_torque: c(p.load.m0 / p.ratios.ks),
         force: c(p.static_mesh_force()),
-        current_amp: c(isd.hypot(isq)),
+        current_amp: c(libm::hypot(isd, isq)),
         isd: c(isd),
         pad: R::zero(),
     }

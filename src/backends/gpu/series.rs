@@ -119,10 +119,10 @@ fn observation<R: GpuReal>(p: &Params<f64>, row: &ObservationRow<R>, n: u64) -> 
     let currents = p.motor.has_currents.then(|| {
         let theta = p.motor.circuit.omega_e * t;
         Currents {
-            a: d * theta.cos() - q * theta.sin(),
+            a: d * libm::cos(theta) - q * libm::sin(theta),
             d,
             q,
-            amp: d.hypot(q),
+            amp: libm::hypot(d, q),
         }
     });
     let forces = |f: &[R; MAX_PLANETS]| f.map(|v| v.f64());
