@@ -427,91 +427,114 @@ pub fn evaluate_on<T: Real>(
     };
     let frac = pos.small - T::of(cycle.wrapping_sub(pos.phi_int) as f64);
     let mid = T::of(0.5) * (lo + hi);
-    let mut out = MeshEval {
-        state: MeshState {
-            force: zero,
-            compression: delta,
-            pair_force: [zero; MAX_PAIRS],
-            cycle,
-            in_zone: 0,
-            contact: 0,
-        },
-        branch: MeshBranch {
-            cycle,
-            lo,
-            hi,
-            sides: match hold {
-                Hold::Held(b) => b.sides,
-                Hold::Natural => [side::FREE; MAX_PAIRS],
-            },
-        },
-        exits: 0,
+    // Everything is gathered in locals and the result built at the end: updating the bit
+    // fields of a struct in memory made every mesh wait on a failed store-to-load forward.
+    let mut sides = match hold {
+        Hold::Held(b) => b.sides,
+        Hold::Natural => [side::FREE; MAX_PAIRS],
     };
+    let mut exits = 0;
     if let Hold::Held(_) = hold {
         if frac >= hi {
-            out.exits |= exit::UP;
+            exits |= exit::UP;
         }
         if frac < lo {
-            out.exits |= exit::DOWN;
+            exits |= exit::DOWN;
         }
     }
+    let (mut in_zone, mut contact) = (0u8, 0u8);
+    let mut force = zero;
+    let mut pair_force = [zero; MAX_PAIRS];
     let (has_b, b) = (law.backlash.is_some(), law.backlash.unwrap_or(zero));
+    let teeth = first_teeth(pos, cycle, teeth1.len(), teeth2.len());
     // Mean-stiffness variant: stiffness-weighted error of the pairs in the zone.
     let (mut k_sum, mut ke_sum) = (zero, zero);
     for j in 0..law.pairs {
-        let (in_zone, ramp) = law.pair_shape(mid, j);
-        if !in_zone {
+        let (zone, ramp) = law.pair_shape(mid, j);
+        if !zone {
             break;
         }
-        out.state.in_zone |= 1 << j;
-        let (e, kp) = pair_terms(law, pos, teeth1, teeth2, (cycle, frac), j, ramp);
+        in_zone |= 1 << j;
+        let (e, kp) = pair_terms(law, teeth1, teeth2, teeth, frac, j, ramp);
         let dj = delta - e;
         if dj > zero {
-            out.state.contact |= 1 << j;
+            contact |= 1 << j;
         }
         if law.mean_variant {
             k_sum += kp;
             ke_sum += kp * e;
-            out.state.pair_force[j] = kp;
+            pair_force[j] = kp;
         } else {
             let cp = kp * law.c_over_k;
             let front = kp * dj + cp * delta_rate;
             let back = kp * (dj + b) + cp * delta_rate;
-            out.exits |= contact_exits(&mut out.branch.sides[j], hold, j, dj, front, back, has_b, b);
-            out.state.pair_force[j] = force_on(out.branch.sides[j], front, back);
-            out.state.force += out.state.pair_force[j];
+            exits |= contact_exits(&mut sides[j], hold, j, dj, front, back, has_b, b);
+            pair_force[j] = force_on(sides[j], front, back);
+            force += pair_force[j];
         }
     }
     if law.mean_variant {
         let d = delta - ke_sum / k_sum;
         let front = law.k_mean * d + law.c_mesh * delta_rate;
         let back = law.k_mean * (d + b) + law.c_mesh * delta_rate;
-        out.exits |= contact_exits(&mut out.branch.sides[0], hold, 0, d, front, back, has_b, b);
-        out.state.force = force_on(out.branch.sides[0], front, back);
-        let share = out.state.force / k_sum;
-        for f in out.state.pair_force.iter_mut() {
+        exits |= contact_exits(&mut sides[0], hold, 0, d, front, back, has_b, b);
+        force = force_on(sides[0], front, back);
+        let share = force / k_sum;
+        for f in pair_force.iter_mut() {
             *f *= share;
         }
     }
-    out
+    MeshEval {
+        state: MeshState {
+            force,
+            compression: delta,
+            pair_force,
+            cycle,
+            in_zone,
+            contact,
+        },
+        branch: MeshBranch { cycle, lo, hi, sides },
+        exits,
+    }
 }
 
-/// Pair j's profile error `e1 + e2` and stiffness at the mesh's `(cycle, frac)` with relief
-/// ramp `ramp` (MODEL.md §2): `ξj = (frac + j)/ε`, teeth `(cycle − j + offset) mod z`.
+/// The teeth of pair 0 in cycle `cycle`: `(cycle + offset) mod z` of each gear (MODEL.md §3).
+#[inline(always)]
+fn first_teeth<T>(pos: &MeshPosition<T>, cycle: i64, z1: usize, z2: usize) -> (usize, usize) {
+    (
+        cycle.wrapping_add(pos.offset1).rem_euclid(z1 as i64) as usize,
+        cycle.wrapping_add(pos.offset2).rem_euclid(z2 as i64) as usize,
+    )
+}
+
+/// Tooth `(t0 − j) mod z` for `t0 < z`: pair j meets the teeth j cycles before pair 0's
+/// (a subtraction and, for gears with fewer teeth than pairs, a few additions instead of a
+/// second integer division).
+#[inline(always)]
+fn back(t0: usize, j: usize, z: usize) -> usize {
+    let mut t = t0 as i64 - j as i64;
+    while t < 0 {
+        t += z as i64;
+    }
+    t as usize
+}
+
+/// Pair j's profile error `e1 + e2` and stiffness at the mesh's fraction `frac` with relief
+/// ramp `ramp` (MODEL.md §2): `ξj = (frac + j)/ε`, teeth `(cycle − j + offset) mod z`, from
+/// pair 0's teeth `teeth` ([`first_teeth`]).
 #[inline(always)]
 fn pair_terms<T: Real>(
     law: &MeshLaw<T>,
-    pos: &MeshPosition<T>,
     teeth1: &[ToothError<T>],
     teeth2: &[ToothError<T>],
-    (cycle, frac): (i64, T),
+    teeth: (usize, usize),
+    frac: T,
     j: usize,
     ramp: Option<bool>,
 ) -> (T, T) {
     let xi = (frac + T::of(j as f64)) * law.inv_eps;
-    let m = cycle.wrapping_sub(j as i64);
-    let t1 = m.wrapping_add(pos.offset1).rem_euclid(teeth1.len() as i64) as usize;
-    let t2 = m.wrapping_add(pos.offset2).rem_euclid(teeth2.len() as i64) as usize;
+    let t1 = back(teeth.0, j, teeth1.len());
+    let t2 = back(teeth.1, j, teeth2.len());
     let (s, c) = sin_cos_turns(xi);
     (
         teeth1[t1].at(s, c) + teeth2[t2].at(s, c),
@@ -562,9 +585,10 @@ pub fn exit_value<T: Real>(
     let zero = T::zero();
     let (has_b, b) = (law.backlash.is_some(), law.backlash.unwrap_or(zero));
     let mid = T::of(0.5) * (branch.lo + branch.hi);
+    let teeth = first_teeth(pos, branch.cycle, teeth1.len(), teeth2.len());
     let pair_terms = |j: usize| {
         let (_, ramp) = law.pair_shape(mid, j);
-        pair_terms(law, pos, teeth1, teeth2, (branch.cycle, frac), j, ramp)
+        pair_terms(law, teeth1, teeth2, teeth, frac, j, ramp)
     };
     let (d, k, c) = if law.mean_variant {
         let (mut k_sum, mut ke_sum) = (zero, zero);

@@ -28,7 +28,10 @@ pub trait Real:
     fn f64(self) -> f64;
     /// `self^e` by the `libm` crate (the same bits on every platform).
     fn pow(self, e: Self) -> Self;
-    /// Rounds to the nearest integer, ties to even (WGSL's `round`).
+    /// Rounds to the nearest integer, ties to even (WGSL's `round`; −0 comes out +0), for |x| below 2⁵¹ in
+    /// f64 and 2²² in f32: `(x + 1.5·2^p) − 1.5·2^p` with `p` the mantissa bits, which rounds
+    /// in the default rounding mode with two additions (the baseline x86-64 target has no
+    /// rounding instruction, and `round_ties_even` became a call to `rint`).
     fn round_even(self) -> Self;
 }
 
@@ -47,7 +50,8 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn round_even(self) -> Self {
-        self.round_ties_even()
+        const SHIFTER: f64 = 6755399441055744.0;
+        (self + SHIFTER) - SHIFTER
     }
 }
 
@@ -66,7 +70,8 @@ impl Real for f32 {
     }
     #[inline(always)]
     fn round_even(self) -> Self {
-        self.round_ties_even()
+        const SHIFTER: f32 = 12582912.0;
+        (self + SHIFTER) - SHIFTER
     }
 }
 
@@ -192,6 +197,28 @@ mod tests {
         assert_eq!(sin_cos_turns(0.25_f64), (1.0, -0.0));
         assert_eq!(sin_cos_turns(0.5_f64), (-0.0, -1.0));
         assert_eq!(sin_cos_turns(-0.25_f64), (-1.0, 0.0));
+    }
+
+    #[test]
+    fn round_even_is_round_ties_even() {
+        // Equal as values: a negative x that rounds to zero gives +0 instead of −0.
+        for x in [
+            0.5_f64,
+            1.5,
+            2.5,
+            -0.5,
+            -1.5,
+            0.49999999999999994,
+            3.7,
+            -3.7,
+            1e15 + 0.5,
+            0.0,
+        ] {
+            assert_eq!(Real::round_even(x), f64::round_ties_even(x), "{x}");
+        }
+        for x in [0.5_f32, 1.5, 2.5, -2.5, 3.7, -3.7, 1e6 + 0.5] {
+            assert_eq!(Real::round_even(x), f32::round_ties_even(x), "{x}");
+        }
     }
 
     #[test]
