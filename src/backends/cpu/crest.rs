@@ -12,63 +12,22 @@
 //! neighbour cannot reach the running extreme is skipped: a crest exceeds the middle sample by
 //! less than that rise while a step samples a mode at least four times per period.
 
-use super::step::Piece;
+use super::step::{Dense, Piece};
 use crate::model::observe::{observe, Observation};
 use crate::model::params::Params;
 use crate::model::real::Real;
-use crate::model::rhs::Eval;
-use crate::model::state::MAX_DIM;
 use crate::stats::window::{InstanceStats, Quantity};
 
 /// Parabolic refinements after the first vertex.
 pub const CREST_ITERATIONS: u32 = 0;
 
-/// A piece kept for the bracket at its end: where it lies, its interpolant's data and its
-/// end observations (the bracket's first two samples).
+/// A piece kept for the bracket at its end: its dense output and its end observations (the
+/// bracket's first two samples).
 #[derive(Clone, Copy)]
 struct Kept<T> {
     o0: Observation,
     o1: Observation,
-    n: i64,
-    c0: f64,
-    c1: f64,
-    hold: f64,
-    phi_int: i64,
-    y0: [T; MAX_DIM],
-    f0: Eval<T>,
-    y1: [T; MAX_DIM],
-    f1: Eval<T>,
-}
-
-impl<T: Real> Kept<T> {
-    fn of(p: &Piece<T>, (o0, o1): (Observation, Observation)) -> Self {
-        Kept {
-            o0,
-            o1,
-            n: p.n,
-            c0: p.c0,
-            c1: p.c1,
-            hold: p.hold,
-            phi_int: p.phi_int,
-            y0: *p.y0,
-            f0: *p.f0,
-            y1: *p.y1,
-            f1: *p.f1,
-        }
-    }
-    fn piece(&self) -> Piece<'_, T> {
-        Piece {
-            n: self.n,
-            c0: self.c0,
-            c1: self.c1,
-            hold: self.hold,
-            phi_int: self.phi_int,
-            y0: &self.y0,
-            f0: &self.f0,
-            y1: &self.y1,
-            f1: &self.f1,
-        }
-    }
+    dense: Dense<T>,
 }
 
 /// The refinement state of one instance: the previous piece.
@@ -103,6 +62,13 @@ impl<T: Real> Crests<T> {
     /// (the grid states are recorded by the caller) and refines every extreme bracketed at the
     /// junction with the previous piece.
     pub fn offer(&mut self, p: &Params<T>, piece: &Piece<T>, stats: &mut InstanceStats) {
+        // A piece that ends more than a step before the window can be neither in a bracket
+        // that reaches it nor the previous piece of one (pieces are at most a step long):
+        // nothing it would offer counts (issue 12 item 3).
+        if ((piece.n - (stats.window.n_from - 1)) as f64) + piece.c1 < 0.0 {
+            self.prev = None;
+            return;
+        }
         let planets = p.planets;
         let o0 = observe(p, piece.f0, 0.0);
         let o1 = observe(p, piece.f1, 0.0);
@@ -137,7 +103,11 @@ impl<T: Real> Crests<T> {
                 refine(p, q, s, prev, piece, (qa, qb, qc), stats);
             }
         }
-        self.prev = Some(Kept::of(piece, (o0, o1)));
+        self.prev = Some(Kept {
+            o0,
+            o1,
+            dense: piece.dense(),
+        });
     }
 }
 
@@ -152,15 +122,16 @@ fn refine<T: Real>(
     (qa, qb, qc): (f64, f64, f64),
     stats: &mut InstanceStats,
 ) {
+    let prev = &prev.dense;
     let base = prev.n;
     let (ta, tb, tc) = (
         at(base, prev.n, prev.c0),
         at(base, prev.n, prev.c1),
         at(base, cur.n, cur.c1),
     );
-    let prev_piece = prev.piece();
+    let cur = cur.dense();
     let value_at = |t: f64| {
-        let (piece, t0, t1) = if t <= tb { (&prev_piece, ta, tb) } else { (cur, tb, tc) };
+        let (piece, t0, t1) = if t <= tb { (prev, ta, tb) } else { (&cur, tb, tc) };
         let theta = (t - t0) / (t1 - t0);
         let value = q.of(&observe(p, &piece.eval_at(p, T::of(theta)), 0.0))?;
         Some((value, piece.n, piece.c0 + theta * (piece.c1 - piece.c0)))

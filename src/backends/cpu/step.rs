@@ -17,7 +17,7 @@
 //! The first stage is passed in: it is the evaluation at the end of the previous step, so the
 //! end-of-step state that outputs and statistics observe costs no extra evaluation.
 
-use crate::model::branches::{exit_value, Exit};
+use crate::model::branches::{exit_value, Branches, Exit};
 use crate::model::dense::hermite;
 use crate::model::load::StageTime;
 use crate::model::motor::OutsideTable;
@@ -65,6 +65,40 @@ pub struct Piece<'a, T> {
 }
 
 impl<T: Real> Piece<'_, T> {
+    /// What the interpolant needs, copied (the evaluations' other fields are not).
+    pub fn dense(&self) -> Dense<T> {
+        Dense {
+            n: self.n,
+            c0: self.c0,
+            c1: self.c1,
+            hold: self.hold,
+            phi_int: self.phi_int,
+            y0: *self.y0,
+            d0: self.f0.deriv,
+            y1: *self.y1,
+            d1: self.f1.deriv,
+            branches: self.f0.branches,
+        }
+    }
+}
+
+/// A piece's dense output: its place, its ends' states and derivatives and the branches it
+/// was held on (see [`Piece`]).
+#[derive(Clone, Copy)]
+pub struct Dense<T> {
+    pub n: i64,
+    pub c0: f64,
+    pub c1: f64,
+    pub hold: f64,
+    pub phi_int: i64,
+    pub y0: [T; MAX_DIM],
+    pub d0: [T; MAX_DIM],
+    pub y1: [T; MAX_DIM],
+    pub d1: [T; MAX_DIM],
+    pub branches: Branches<T>,
+}
+
+impl<T: Real> Dense<T> {
     /// Length of the piece, s.
     pub fn seconds(&self, dt: f64) -> f64 {
         (self.c1 - self.c0) * dt
@@ -74,7 +108,7 @@ impl<T: Real> Piece<'_, T> {
     pub fn state_at(&self, p: &Params<T>, theta: T) -> [T; MAX_DIM] {
         let dim = Layout { planets: p.planets }.dim();
         let h = T::of(self.seconds(p.dt));
-        hermite(self.y0, &self.f0.deriv, self.y1, &self.f1.deriv, h, theta, dim)
+        hermite(&self.y0, &self.d0, &self.y1, &self.d1, h, theta, dim)
     }
 
     /// The model on the piece's branches at fraction `theta` of it.
@@ -86,7 +120,7 @@ impl<T: Real> Piece<'_, T> {
             self.phi_int,
             &y,
             StageTime::new(self.n, c, self.hold),
-            Some(&self.f0.branches),
+            Some(&self.branches),
         )
     }
 }
