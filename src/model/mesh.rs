@@ -402,7 +402,9 @@ pub fn evaluate<T: Real>(
 /// and contact sides are the branch's, and the exit mask says which of them the state has
 /// left. Natural, the branch is found from the state first: a state that has left no held
 /// branch gives the same bits either way.
-#[inline]
+// Inlined into its callers: returned through memory, its result was read back in wider
+// loads than it was stored with, and every mesh waited on the failed store forward.
+#[inline(always)]
 pub fn evaluate_on<T: Real>(
     law: &MeshLaw<T>,
     pos: &MeshPosition<T>,

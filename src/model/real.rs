@@ -109,7 +109,7 @@ pub const INV_TWO_PI: f64 = 0.15915494309189535;
 
 /// `(sin 2πx, cos 2πx)` for `x` in turns, WGSL `sin_cos_turns`: `x` is reduced to the nearest
 /// quarter turn `q/4` (`x − q/4` is exact by Sterbenz's lemma), `a = 2π(x − q/4)` lies in
-/// [−π/4, π/4], and the Taylor polynomials [`SIN`] and [`COS`] are evaluated by Horner's rule
+/// [−π/4, π/4], and the Taylor polynomials `SIN` and `COS` are evaluated by Horner's rule
 /// in `T`; the quadrant `q mod 4` swaps and negates them.
 ///
 /// Accuracy in f64 (`sin_cos_turns_is_within_2_ulp`): within 2 ulp of `sin 2πx` and `cos 2πx`
