@@ -138,7 +138,7 @@ fn rows_and_summaries_are_bit_identical_for_threads_chunks_and_shards() {
             reference,
             "{name}"
         );
-        for f in ["summary.parquet", "exceedance.parquet"] {
+        for f in ["summary.parquet", "exceedance.parquet", "sensitivity.parquet"] {
             assert_eq!(file_bits(&out.join(f)), file_bits(&base.join(f)), "{name}: {f}");
             assert_eq!(
                 read_table(&out.join(f)).unwrap().metadata(),
@@ -156,7 +156,7 @@ fn rows_and_summaries_are_bit_identical_for_threads_chunks_and_shards() {
         .map(|k| sharded.join(format!("instances/part-{k}-of-3.parquet")))
         .collect();
     assert_eq!(rows_by_instance(&parts), reference, "3 shards");
-    for f in ["summary.parquet", "exceedance.parquet"] {
+    for f in ["summary.parquet", "exceedance.parquet", "sensitivity.parquet"] {
         assert_eq!(file_bits(&sharded.join(f)), file_bits(&base.join(f)), "sharded {f}");
         assert_eq!(
             read_table(&sharded.join(f)).unwrap().metadata(),

@@ -63,5 +63,6 @@ fn print_summaries(s: &Summaries) -> anyhow::Result<()> {
     println!("{}", summaries_report(&s.summary, &s.exceedance)?);
     println!("wrote {} and {}", s.summary.display(), s.exceedance.display());
     println!("wrote {}", s.categories.display());
+    println!("wrote {}", s.sensitivity.display());
     Ok(())
 }

@@ -6,12 +6,14 @@
 //! - [`student_t`]: Student's t quantiles;
 //! - [`binomial`]: binomial tails, Clopper–Pearson intervals, order-statistic intervals for
 //!   quantiles;
+//! - [`rank`]: Spearman's rank correlation, its interval, and partial rank correlations;
 //! - [`beta`]: the regularised incomplete beta function and its inverse, on which the last two
 //!   rest.
 
 pub mod beta;
 pub mod binomial;
 pub mod quantile;
+pub mod rank;
 pub mod sample;
 pub mod student_t;
 pub mod window;

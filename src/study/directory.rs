@@ -16,9 +16,11 @@
 //! (they no longer describe the parts).
 
 use super::parts::{describe, Part, Parts};
+use super::sensitivity::{scalar_inputs, sensitivity_table};
 use super::shard::Shard;
 use super::summary::{
-    categories_table, exceedance_table, fate_metadata, fatigue_statistics, index_statistics, summary_table, Rows,
+    categories_table, continuous_statistics, exceedance_table, fate_metadata, fatigue_statistics, index_statistics,
+    summary_table, Rows,
 };
 use crate::output::files::{commit, unstaged, OutputDir, Staged};
 use crate::output::parquet::{column_names, read_table, stage_table, OutputError};
@@ -114,6 +116,8 @@ pub struct Summaries {
     pub exceedance: PathBuf,
     /// `DIR/categories.parquet`: counts per value of the index columns.
     pub categories: PathBuf,
+    /// `DIR/sensitivity.parquet`: rank correlations of the inputs with the statistics.
+    pub sensitivity: PathBuf,
     /// `DIR/spectra.parquet`, with fatigue.
     pub spectra: Option<PathBuf>,
 }
@@ -169,14 +173,27 @@ impl StudyDir {
         self.root.join("categories.parquet")
     }
 
+    /// `DIR/sensitivity.parquet`: rank correlations of the scalar inputs with the
+    /// statistics ([`sensitivity_table`]).
+    pub fn sensitivity(&self) -> PathBuf {
+        self.root.join("sensitivity.parquet")
+    }
+
     /// `DIR/spectra.parquet`, the spectra of the whole study.
     pub fn spectra(&self) -> PathBuf {
         self.root.join("spectra.parquet")
     }
 
-    /// The summary set: `summary`, `exceedance`, `categories` and the whole study's `spectra`.
-    pub fn summary_set(&self) -> [PathBuf; 4] {
-        [self.summary(), self.exceedance(), self.categories(), self.spectra()]
+    /// The summary set: `summary`, `exceedance`, `categories`, `sensitivity` and the whole
+    /// study's `spectra`.
+    pub fn summary_set(&self) -> [PathBuf; 5] {
+        [
+            self.summary(),
+            self.exceedance(),
+            self.categories(),
+            self.sensitivity(),
+            self.spectra(),
+        ]
     }
 
     /// `drumdrive summarize DIR`: [`StudyDir::summarize_with`] refusing a mix of computations.
@@ -200,6 +217,7 @@ impl StudyDir {
             summary: self.summary(),
             exceedance: self.exceedance(),
             categories: self.categories(),
+            sensitivity: self.sensitivity(),
             spectra: spectra.as_ref().map(|_| self.spectra()),
         };
         staged.extend(spectra);
@@ -214,8 +232,8 @@ impl StudyDir {
         unstaged(self.summary_set().into_iter().chain(also.iter().cloned()), staged)
     }
 
-    /// `DIR/summary.parquet`, `DIR/exceedance.parquet` and `DIR/categories.parquet` from
-    /// `parts` (read wherever they are, under their temporary names too), staged with the
+    /// `DIR/summary.parquet`, `DIR/exceedance.parquet`, `DIR/categories.parquet` and
+    /// `DIR/sensitivity.parquet` from `parts` (read wherever they are, under their temporary names too), staged with the
     /// metadata `meta` and the fate counts ([`fate_metadata`]). With fatigue, the damages and
     /// lives join the summary, and `target_life_h` adds `life < target` thresholds
     /// ([`thresholds`]).
@@ -239,7 +257,14 @@ impl StudyDir {
         )?;
         let index = index_statistics(&columns.iter().map(|s| s.as_str()).collect::<Vec<_>>());
         let categories = stage_table(&self.categories(), categories_table(&rows, &index)?, &meta, true)?;
-        Ok(vec![summary, exceedance, categories])
+        let names: Vec<&str> = columns.iter().map(|s| s.as_str()).collect();
+        let sensitivity = stage_table(
+            &self.sensitivity(),
+            sensitivity_table(&rows, &scalar_inputs(&names), &continuous_statistics(&extra))?,
+            &meta,
+            true,
+        )?;
+        Ok(vec![summary, exceedance, categories, sensitivity])
     }
 
     /// Creates `DIR/spectra/` and stages `totals` as shard `shard`'s spectra part.

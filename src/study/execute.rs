@@ -199,6 +199,7 @@ pub fn run(
             summary: dir.summary(),
             exceedance: dir.exceedance(),
             categories: dir.categories(),
+            sensitivity: dir.sensitivity(),
             spectra: spectra.as_ref().map(|_| dir.spectra()),
         })
     } else {

@@ -9,5 +9,6 @@ pub mod paired;
 pub mod parts;
 pub mod plan;
 pub mod rows;
+pub mod sensitivity;
 pub mod shard;
 pub mod summary;

@@ -97,6 +97,18 @@ pub fn is_index_column(name: &str) -> bool {
             .any(|d| name == format!("damage_{d}_tooth") || name == format!("damage_{d}_planet"))
 }
 
+/// The statistics that are summarised and ranked against the inputs: the numeric window
+/// statistics that are not indices, then `extra` (the damages and lives of a study with
+/// fatigue).
+pub fn continuous_statistics(extra: &[String]) -> Vec<String> {
+    NUMERIC_STATISTICS
+        .iter()
+        .filter(|s| !is_index_column(s))
+        .map(|s| s.to_string())
+        .chain(extra.iter().cloned())
+        .collect()
+}
+
 /// The index columns among the window statistics.
 pub const INDEX_STATISTICS: [&str; 2] = ["peak_sp_planet", "peak_pr_planet"];
 
@@ -183,13 +195,7 @@ pub fn summary_table(rows: &Rows, extra: &[String]) -> Result<Table, OutputError
     let (mut n_infinite, mut notes) = (Vec::new(), Vec::new());
     let mut moments: [Vec<Option<f64>>; 10] = Default::default();
     let mut b10s: [Vec<Option<f64>>; 3] = Default::default();
-    let statistics: Vec<String> = NUMERIC_STATISTICS
-        .iter()
-        .filter(|s| !is_index_column(s))
-        .map(|s| s.to_string())
-        .chain(extra.iter().cloned())
-        .collect();
-    for name in &statistics {
+    for name in &continuous_statistics(extra) {
         let values: Vec<f64> = rows.column(name)?.into_iter().flatten().collect();
         let finite_values: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
         let s = Summary::of(&values);
