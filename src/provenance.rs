@@ -185,5 +185,6 @@ fn design_name(design: SamplingDesign) -> &'static str {
     match design {
         SamplingDesign::Random => "random",
         SamplingDesign::Lhs => "lhs",
+        SamplingDesign::Saltelli => "saltelli",
     }
 }

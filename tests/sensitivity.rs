@@ -150,3 +150,164 @@ fn prcc_is_null_with_too_few_instances_for_the_inputs() {
     assert!(s.opt_f64_column("prcc").unwrap().iter().all(Option::is_none));
     assert!(s.opt_f64_column("spearman").unwrap().iter().any(Option::is_some));
 }
+
+/// The loaded paper case with a study over a 20 ms window holding its (moved) pulse: design
+/// `design`, `instances` instances (base samples under saltelli), the tolerances `tolerances`
+/// (TOML lines) and, with `teeth`, grade-7 tooth errors. Returns the scenario path.
+fn paper_study(dir: &Path, design: &str, instances: u32, tolerances: &str, teeth: bool) -> String {
+    let mut text = std::fs::read_to_string("scenarios/paper-dynamic-loaded.toml").unwrap();
+    text = text.replace("t = 1.0 ", "t = 0.03 ").replace("w = 0.1 ", "w = 0.005 ");
+    text.push_str(&format!(
+        "\n[study]\ninstances = {instances}\nseed = 11\ndesign = \"{design}\"\nt_from = 0.02\nt_to = 0.04\n\
+         max_compression_m = 1e-3\n\n[[study.threshold]]\nstatistic = \"peak_sp_force_n\"\nop = \">\"\nvalue = 1.2e5\n"
+    ));
+    if !tolerances.is_empty() {
+        text.push_str(&format!("\n[study.tolerances]\n{tolerances}\n"));
+    }
+    if teeth {
+        text.push_str("\n[study.errors]\ngrade = 7\n");
+    }
+    let path = dir.join(format!("{design}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+/// Every column of a table as text, floats as bits (nulls as "null"), by name.
+fn columns_as_text(path: &Path, skip: &[&str], keep_row: impl Fn(usize) -> bool) -> Vec<(String, Vec<String>)> {
+    let t = read_table(path).unwrap();
+    t.column_names()
+        .iter()
+        .filter(|n| !skip.contains(n))
+        .map(|n| {
+            let cells: Vec<String> = match t.opt_f64_column(n) {
+                Ok(v) => v
+                    .iter()
+                    .map(|x| x.map_or("null".into(), |x| format!("{:x}", x.to_bits())))
+                    .collect(),
+                Err(_) => match t.opt_utf8_column(n) {
+                    Ok(v) => v.into_iter().map(|x| x.unwrap_or_else(|| "null".into())).collect(),
+                    Err(_) => match t.opt_i64_column(n) {
+                        Ok(v) => v.iter().map(|x| format!("{x:?}")).collect(),
+                        Err(_) => match t.bool_column(n) {
+                            Ok(v) => v.iter().map(|x| x.to_string()).collect(),
+                            Err(_) => t.list_f64_column(n).unwrap().iter().map(|l| format!("{l:?}")).collect(),
+                        },
+                    },
+                },
+            };
+            let kept = cells
+                .into_iter()
+                .enumerate()
+                .filter(|(r, _)| keep_row(*r))
+                .map(|(_, c)| c)
+                .collect();
+            (n.to_string(), kept)
+        })
+        .collect()
+}
+
+#[test]
+fn saltelli_a_rows_are_the_random_study_and_carry_the_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let tolerances = "\"load.m0\" = { dist = \"normal\", rel_sd = 0.1, min = 50000.0, max = 90000.0 }\n\
+                      \"motor.u\" = { dist = \"uniform\", min = 620.0, max = 690.0 }";
+    let (random, saltelli) = (dir.path().join("random"), dir.path().join("saltelli"));
+    for (design, out) in [("random", &random), ("saltelli", &saltelli)] {
+        let sc = paper_study(dir.path(), design, 6, tolerances, true);
+        drumdrive_ok(&["study", &sc, "--out", out.to_str().unwrap()]);
+    }
+    // k = 3 factors (two tolerances, the tooth errors): 6·(3 + 2) instances, numbered
+    // i = j·5 + m.
+    let part = saltelli.join("instances/part-0-of-1.parquet");
+    let rows = read_table(&part).unwrap();
+    let (ids, base, matrix) = (
+        rows.i64_column("instance").unwrap(),
+        rows.i64_column("sobol_base").unwrap(),
+        rows.i64_column("sobol_matrix").unwrap(),
+    );
+    assert_eq!(ids, (0..30).collect::<Vec<i64>>());
+    assert!(ids
+        .iter()
+        .zip(&base)
+        .zip(&matrix)
+        .all(|((i, j), m)| *i == 5 * j + m && *m < 5));
+    // The A rows are the random study's instances 0…5, input for input and result for result.
+    let a_rows = columns_as_text(&part, &["instance", "sobol_base", "sobol_matrix"], |r| matrix[r] == 0);
+    let random_rows = columns_as_text(&random.join("instances/part-0-of-1.parquet"), &["instance"], |_| true);
+    assert_eq!(a_rows, random_rows);
+    // A_B^(load.m0) rows take M0 from B and the rest from A.
+    let m0 = rows.opt_f64_column("in_load_m0_nm").unwrap();
+    let u = rows.opt_f64_column("in_motor_u_v").unwrap();
+    for j in 0..6 {
+        let at = |m: usize| 5 * j + m;
+        assert_eq!((m0[at(2)], u[at(2)]), (m0[at(1)], u[at(0)]), "A_B^(m0) of base {j}");
+        assert_eq!((m0[at(3)], u[at(3)]), (m0[at(0)], u[at(1)]), "A_B^(u) of base {j}");
+        assert_ne!(m0[at(0)], m0[at(1)], "A and B differ");
+    }
+    // Summary and exceedance are those of the A rows: the random study's, bit for bit.
+    for f in ["summary.parquet", "exceedance.parquet"] {
+        assert_eq!(
+            columns_as_text(&saltelli.join(f), &[], |_| true),
+            columns_as_text(&random.join(f), &[], |_| true),
+            "{f}"
+        );
+    }
+    let s = read_table(&saltelli.join("sensitivity.parquet")).unwrap();
+    let inputs = s.utf8_column("input").unwrap();
+    assert!(inputs.iter().any(|i| i == "tooth_errors"));
+    assert!(s.column_names().contains(&"st_hi95"));
+    assert!(!read_table(&random.join("sensitivity.parquet"))
+        .unwrap()
+        .column_names()
+        .contains(&"st"));
+}
+
+#[test]
+fn saltelli_ranks_the_dominant_tolerance_first() {
+    // M0 spreads by 10 %, the supply voltage by 0.05 %: the peak mesh force's variance is
+    // M0's (first order and total). 128 base samples: the estimators scatter by about 0.1.
+    let dir = tempfile::tempdir().unwrap();
+    let tolerances = "\"load.m0\" = { dist = \"normal\", rel_sd = 0.1, min = 50000.0, max = 90000.0 }\n\
+                      \"motor.u\" = { dist = \"normal\", rel_sd = 0.0005, min = 600.0 }";
+    let sc = paper_study(dir.path(), "saltelli", 128, tolerances, false);
+    let out = dir.path().join("out");
+    drumdrive_ok(&["study", &sc, "--out", out.to_str().unwrap()]);
+    let s = read_table(&out.join("sensitivity.parquet")).unwrap();
+    let (inputs, statistics) = (s.utf8_column("input").unwrap(), s.utf8_column("statistic").unwrap());
+    let (s1, st, st_lo) = (
+        s.opt_f64_column("s1").unwrap(),
+        s.opt_f64_column("st").unwrap(),
+        s.opt_f64_column("st_lo95").unwrap(),
+    );
+    let row = |input: &str| {
+        (0..inputs.len())
+            .find(|&r| inputs[r] == input && statistics[r] == "peak_sp_force_n")
+            .unwrap()
+    };
+    let (m0, u) = (row("in_load_m0_nm"), row("in_motor_u_v"));
+    assert!(
+        st[m0].unwrap() > 0.75 && s1[m0].unwrap() > 0.75,
+        "M0: S1 {:?}, ST {:?}",
+        s1[m0],
+        st[m0]
+    );
+    assert!(st[u].unwrap() < 0.05, "U: ST {:?}", st[u]);
+    assert!(
+        st_lo[m0].unwrap() > st[u].unwrap(),
+        "M0 ranked first beyond its interval"
+    );
+    assert_eq!(s.opt_i64_column("sobol_n").unwrap()[m0], Some(128));
+}
+
+#[test]
+fn saltelli_without_a_factor_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = paper_study(dir.path(), "saltelli", 4, "", false);
+    let out = common::drumdrive(&["study", &sc, "--out", dir.path().join("out").to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("study.design") && err.contains("needs at least one factor"),
+        "{err}"
+    );
+}

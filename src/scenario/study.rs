@@ -5,7 +5,7 @@
 //! [study]
 //! instances = 10000          # ≥ 1 (`--instances N` overrides it)
 //! seed = 20240611            # master seed of every stream
-//! design = "random"          # or "lhs"
+//! design = "random"          # or "lhs", or "saltelli" (Sobol indices)
 //! t_from = 0.1               # analysis window [t_from, t_to], s, both on the step grid
 //! t_to = 1.1                 # integration stops here; [run] t_end is not used
 //! max_compression_m = 3e-3   # divergence bound on every compression, m (default 50× the
@@ -65,6 +65,10 @@ pub enum SamplingDesign {
     /// Latin hypercube over the toleranced parameters: instance i lies in stratum π_p(i) of
     /// parameter p (depends on the instance count too).
     Lhs,
+    /// The A, B and A_B^(f) matrices of Saltelli et al. (2010) over the k factors (each
+    /// toleranced scalar, the tooth errors as one, the inclusions as one): `instances` base
+    /// samples N, N·(k + 2) instances (`study::plan`, issue 13 item 2).
+    Saltelli,
 }
 
 /// Comparison of a threshold.
@@ -177,7 +181,7 @@ pub struct StudySection {
     pub instances: u64,
     /// Master seed of every random stream.
     pub seed: u64,
-    /// `"random"` or `"lhs"`.
+    /// `"random"`, `"lhs"` or `"saltelli"`.
     pub design: SamplingDesign,
     /// Start of the analysis window, s (on the step grid).
     pub t_from: f64,

@@ -4,7 +4,9 @@
 
 use super::issues::{physical, real, toml_repr, Issues};
 use super::relations::grid_steps;
-use super::study::{DistSpec, StudyErrors, StudyInclusions, StudySection, Threshold, ISO_GRADES, THRESHOLD_FLAGS};
+use super::study::{
+    DistSpec, SamplingDesign, StudyErrors, StudyInclusions, StudySection, Threshold, ISO_GRADES, THRESHOLD_FLAGS,
+};
 use super::RunSection;
 use crate::model::design::{real_parameter_paths, real_parameter_unit, Design, INTEGER_PARAMETER_PATHS};
 use crate::model::mesh::MAX_PAIRS;
@@ -35,6 +37,9 @@ pub(super) fn values(out: &mut Issues, s: &StudySection) {
             format!("must be in 1..={MAX_INSTANCES} (MAX_INSTANCES)"),
         );
     }
+    if s.design == SamplingDesign::Saltelli {
+        saltelli(out, s);
+    }
     out.non_negative("study.t_from", s.t_from);
     out.positive("study.t_to", s.t_to);
     if let Some(m) = s.max_compression_m {
@@ -48,6 +53,25 @@ pub(super) fn values(out: &mut Issues, s: &StudySection) {
     }
     if let Some(inc) = &s.inclusions {
         inclusion_counts(out, s, inc);
+    }
+}
+
+/// A saltelli design has at least one factor, and its N·(k + 2) instances stay within
+/// [`MAX_INSTANCES`].
+fn saltelli(out: &mut Issues, s: &StudySection) {
+    let k = s.tolerances.len() as u64 + u64::from(s.errors.is_some()) + u64::from(s.inclusions.is_some());
+    if k == 0 {
+        let rule = "needs at least one factor: a [study.tolerances] entry, [study.errors] or \
+                    [study.inclusions]";
+        out.push("study.design", "\"saltelli\"", rule.to_string());
+    } else if s.instances.saturating_mul(k + 2) > MAX_INSTANCES {
+        let rule = format!(
+            "with design = \"saltelli\" and k = {k} factors the study runs instances·(k + 2) = {} \
+             instances, above MAX_INSTANCES = {MAX_INSTANCES}; allowed: instances ≤ {}",
+            s.instances.saturating_mul(k + 2),
+            MAX_INSTANCES / (k + 2)
+        );
+        out.push("study.instances", s.instances, rule);
     }
 }
 

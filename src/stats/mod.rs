@@ -7,6 +7,7 @@
 //! - [`binomial`]: binomial tails, Clopper–Pearson intervals, order-statistic intervals for
 //!   quantiles;
 //! - [`rank`]: Spearman's rank correlation, its interval, and partial rank correlations;
+//! - [`sobol`]: first-order and total Sobol indices of a Saltelli design, bootstrapped;
 //! - [`beta`]: the regularised incomplete beta function and its inverse, on which the last two
 //!   rest.
 
@@ -15,6 +16,7 @@ pub mod binomial;
 pub mod quantile;
 pub mod rank;
 pub mod sample;
+pub mod sobol;
 pub mod student_t;
 pub mod window;
 

@@ -16,7 +16,8 @@
 //! (they no longer describe the parts).
 
 use super::parts::{describe, Part, Parts};
-use super::sensitivity::{scalar_inputs, sensitivity_table};
+use super::plan::sobol_factors;
+use super::sensitivity::{scalar_inputs, sensitivity_table, SobolDesign};
 use super::shard::Shard;
 use super::summary::{
     categories_table, continuous_statistics, exceedance_table, fate_metadata, fatigue_statistics, index_statistics,
@@ -26,7 +27,7 @@ use crate::output::files::{commit, unstaged, OutputDir, Staged};
 use crate::output::parquet::{column_names, read_table, stage_table, OutputError};
 use crate::output::spectra_table::SpectraTotals;
 use crate::provenance::{ComputedBy, Provenance};
-use crate::scenario::study::{Threshold, ThresholdOp};
+use crate::scenario::study::{SamplingDesign, Threshold, ThresholdOp};
 use crate::scenario::{Scenario, ScenarioError};
 use std::path::{Path, PathBuf};
 
@@ -258,9 +259,24 @@ impl StudyDir {
         let index = index_statistics(&columns.iter().map(|s| s.as_str()).collect::<Vec<_>>());
         let categories = stage_table(&self.categories(), categories_table(&rows, &index)?, &meta, true)?;
         let names: Vec<&str> = columns.iter().map(|s| s.as_str()).collect();
+        let study = scenario.study().expect("a study's parts carry a [study] scenario");
+        let (all, factors) = match study.design {
+            SamplingDesign::Saltelli => (Some(Rows::open_all(parts)?), sobol_factors(study)),
+            _ => (None, vec![]),
+        };
+        let sobol = all.as_ref().map(|rows| SobolDesign {
+            rows,
+            factors: &factors,
+            seed: study.seed,
+        });
         let sensitivity = stage_table(
             &self.sensitivity(),
-            sensitivity_table(&rows, &scalar_inputs(&names), &continuous_statistics(&extra))?,
+            sensitivity_table(
+                &rows,
+                &scalar_inputs(&names),
+                &continuous_statistics(&extra),
+                sobol.as_ref(),
+            )?,
             &meta,
             true,
         )?;

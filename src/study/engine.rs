@@ -10,7 +10,7 @@
 
 use super::fates::FateCounts;
 use super::plan::{PlanError, StudyPlan};
-use super::rows::{table, Row};
+use super::rows::{push_saltelli, table, Row};
 use super::shard::Shard;
 use crate::backends::{Backend, BackendError};
 use crate::integration::{Batch, InstanceInputs, InstanceResult, Integration};
@@ -134,7 +134,10 @@ pub fn run_study(
             .zip(batch.results)
             .map(|(inputs, result)| Row { inputs, result })
             .collect();
-        let t = table(&rows, plan.scalar_columns(), how.fatigue.as_ref());
+        let mut t = table(&rows, plan.scalar_columns(), how.fatigue.as_ref());
+        if let Some(width) = plan.saltelli_width() {
+            push_saltelli(&mut t, &rows, width);
+        }
         match pending.as_mut() {
             Some(p) => p.append(t).expect("chunks of one study share a schema"),
             None => pending = Some(t),

@@ -30,6 +30,15 @@
 //! a study of n are those of the same study with m instances. Under `lhs` the toleranced
 //! values depend on n too; tooth errors and inclusions are drawn as under `random`.
 //!
+//! Under `saltelli` (issue 13 item 2) `instances` is the number of base samples N, and the
+//! study has N·(k + 2) instances over its k factors ([`sobol_factors`]: the toleranced
+//! scalars in key order, then the tooth errors as one factor, then the inclusions as one).
+//! Instance `i = j·(k + 2) + m` is base sample j of matrix m: A (m = 0), B (m = 1) or
+//! A_B^(f) (m = 2 + f, A with factor f from B). A draws factor values as `random` does for
+//! instance j; B draws them from the same paths prefixed `sobolB/` (`sobolB/tol/motor.u`,
+//! `sobolB/teeth/sun/0/f_pt`, `sobolB/inclusions/count`, …) at counter j. So the A rows of
+//! a saltelli study are the first N instances of the `random` study.
+//!
 //! [`StudyPlan::new`] draws every instance's inclusion count first and refuses a study in
 //! which one exceeds the cap (default [`poisson::cap`]`(λ·T)`, P(count > cap) ≤ 1e-12).
 
@@ -46,6 +55,9 @@ use std::f64::consts::{PI, SQRT_2};
 
 /// The draw of a stream that every value uses.
 const DRAW: u32 = 0;
+
+/// The path prefix of a saltelli study's B matrix draws.
+const SOBOL_B: &str = "sobolB/";
 
 /// Why a study's inputs cannot be drawn.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -88,6 +100,50 @@ pub struct StudyPlan {
     columns: Vec<String>,
     teeth: Option<ToothDraws>,
     inclusions: Option<InclusionDraws>,
+    /// The B matrix's draws of a saltelli study.
+    saltelli: Option<SaltelliB>,
+}
+
+/// Where a saltelli study's B matrix draws: the `sobolB/` streams of every factor.
+#[derive(Debug, Clone)]
+struct SaltelliB {
+    base: u64,
+    tolerances: Vec<Stream>,
+    teeth: Option<ToothDraws>,
+    inclusions: Option<InclusionDraws>,
+}
+
+/// The factors of a saltelli design of `study`, in matrix order: the toleranced scalars'
+/// columns in key order, `tooth_errors` with `[study.errors]`, `inclusions` with
+/// `[study.inclusions]`.
+pub fn sobol_factors(study: &StudySection) -> Vec<String> {
+    study
+        .tolerances
+        .keys()
+        .map(|path| scalar_column(path).expect("validated: tolerance keys are real parameters"))
+        .chain(study.errors.as_ref().map(|_| TOOTH_ERRORS.to_string()))
+        .chain(study.inclusions.as_ref().map(|_| INCLUSIONS.to_string()))
+        .collect()
+}
+
+/// The names of the two grouped factors of a saltelli design.
+pub const TOOTH_ERRORS: &str = "tooth_errors";
+pub const INCLUSIONS: &str = "inclusions";
+
+/// Where instance `i`'s factor values come from.
+#[derive(Debug, Clone, Copy)]
+struct Source {
+    /// The counter of every draw: the instance, or a saltelli study's base sample.
+    index: u64,
+    /// Matrix m of a saltelli study (0: A, 1: B, 2 + f: A_B^(f)); `None` otherwise.
+    matrix: Option<u64>,
+}
+
+impl Source {
+    /// Whether factor `f` is drawn from the B matrix.
+    fn takes_b(&self, f: usize) -> bool {
+        self.matrix.is_some_and(|m| m == 1 || m == 2 + f as u64)
+    }
 }
 
 impl StudyPlan {
@@ -103,22 +159,68 @@ impl StudyPlan {
             .iter()
             .map(|(path, spec)| Tolerance::new(study.seed, &nominal, path, spec))
             .collect::<Vec<_>>();
+        let saltelli = (study.design == SamplingDesign::Saltelli).then(|| SaltelliB {
+            base: study.instances,
+            tolerances: study
+                .tolerances
+                .keys()
+                .map(|path| Stream::new(study.seed, &format!("{SOBOL_B}tol/{path}")))
+                .collect(),
+            teeth: study
+                .errors
+                .as_ref()
+                .map(|e| ToothDraws::new(study.seed, &nominal, e, SOBOL_B)),
+            inclusions: study
+                .inclusions
+                .as_ref()
+                .map(|inc| InclusionDraws::new(study, inc, SOBOL_B)),
+        });
+        let factors = sobol_factors(study).len() as u64;
         let plan = StudyPlan {
-            instances: study.instances,
+            instances: match &saltelli {
+                Some(_) => study.instances * (factors + 2),
+                None => study.instances,
+            },
             seed: study.seed,
             design_kind: study.design,
             columns: tolerances.iter().map(|t| t.column.clone()).collect(),
             tolerances,
-            teeth: study.errors.as_ref().map(|e| ToothDraws::new(study.seed, &nominal, e)),
-            inclusions: study.inclusions.as_ref().map(|inc| InclusionDraws::new(study, inc)),
+            teeth: study
+                .errors
+                .as_ref()
+                .map(|e| ToothDraws::new(study.seed, &nominal, e, "")),
+            inclusions: study.inclusions.as_ref().map(|inc| InclusionDraws::new(study, inc, "")),
+            saltelli,
             integration: integration(scenario, study),
             run: scenario.run().clone(),
             nominal,
         };
         if let Some(inc) = &plan.inclusions {
-            (0..plan.instances).try_for_each(|i| inc.count(i).map(drop))?;
+            match &plan.saltelli {
+                Some(b) => (0..b.base).try_for_each(|j| {
+                    let draws = b.inclusions.as_ref().expect("drawn with the A matrix's");
+                    inc.count(j).and(draws.count(j)).map(drop)
+                })?,
+                None => (0..plan.instances).try_for_each(|i| inc.count(i).map(drop))?,
+            }
         }
         Ok(plan)
+    }
+
+    /// Instances per base sample of a saltelli study (k + 2); `None` for other designs.
+    pub fn saltelli_width(&self) -> Option<u64> {
+        self.saltelli.as_ref().map(|b| self.instances / b.base)
+    }
+
+    /// Where instance `i`'s draws come from.
+    fn source(&self, i: u64) -> Source {
+        match self.saltelli_width() {
+            Some(w) => Source {
+                index: i / w,
+                matrix: Some(i % w),
+            },
+            None => Source { index: i, matrix: None },
+        }
     }
 
     /// Number of instances.
@@ -161,18 +263,38 @@ impl StudyPlan {
                 instances: self.instances,
             });
         }
+        let src = self.source(i);
+        let b = self.saltelli.as_ref();
         let mut design = self.nominal.clone();
         let scalars = self
             .tolerances
             .iter()
-            .map(|t| t.apply(&mut design, self.uniform(t, i)))
+            .enumerate()
+            .map(|(f, t)| {
+                let u = match b.filter(|_| src.takes_b(f)) {
+                    Some(b) => b.tolerances[f].uniform(src.index, DRAW),
+                    None => self.uniform(t, src.index),
+                };
+                t.apply(&mut design, u)
+            })
             .collect();
         let mut records = ToothRecords::from_design(&design);
-        if let Some(teeth) = &self.teeth {
-            teeth.apply(&mut records, i);
+        // The grouped factors follow the tolerances in the factor order of `sobol_factors`.
+        let teeth_factor = self.tolerances.len();
+        let inclusion_factor = teeth_factor + usize::from(self.teeth.is_some());
+        let teeth = match b.filter(|_| src.takes_b(teeth_factor)) {
+            Some(b) => b.teeth.as_ref(),
+            None => self.teeth.as_ref(),
+        };
+        if let Some(teeth) = teeth {
+            teeth.apply(&mut records, src.index);
         }
-        let inclusions = match &self.inclusions {
-            Some(inc) => inc.draw(i)?,
+        let draws = match b.filter(|_| src.takes_b(inclusion_factor)) {
+            Some(b) => b.inclusions.as_ref(),
+            None => self.inclusions.as_ref(),
+        };
+        let inclusions = match draws {
+            Some(inc) => inc.draw(src.index)?,
             None => Vec::new(),
         };
         design.load.pulse.extend(inclusions.iter().cloned());
@@ -194,10 +316,11 @@ impl StudyPlan {
         Some(rules.join("; "))
     }
 
-    /// The uniform behind toleranced parameter `t` of instance `i`.
+    /// The uniform behind toleranced parameter `t` of instance `i` (of base sample `i` of the
+    /// A matrix, for saltelli).
     fn uniform(&self, t: &Tolerance, i: u64) -> f64 {
         match self.design_kind {
-            SamplingDesign::Random => t.stream.uniform(i, DRAW),
+            SamplingDesign::Random | SamplingDesign::Saltelli => t.stream.uniform(i, DRAW),
             SamplingDesign::Lhs => latin_uniform(&t.stream, self.instances, i),
         }
     }
@@ -351,10 +474,10 @@ struct GearDraws<const F: usize> {
 }
 
 impl<const F: usize> GearDraws<F> {
-    /// The streams `teeth/<gear>/<t>/<field>` of `z` teeth.
-    fn new(seed: u64, gear: &str, fields: [&str; F], rules: [FieldRule; F], z: u32) -> Self {
+    /// The streams `<prefix>teeth/<gear>/<t>/<field>` of `z` teeth.
+    fn new(seed: u64, prefix: &str, gear: &str, fields: [&str; F], rules: [FieldRule; F], z: u32) -> Self {
         let streams = (0..z)
-            .map(|t| fields.map(|field| Stream::new(seed, &format!("teeth/{gear}/{t}/{field}"))))
+            .map(|t| fields.map(|field| Stream::new(seed, &format!("{prefix}teeth/{gear}/{t}/{field}"))))
             .collect();
         GearDraws { rules, streams }
     }
@@ -384,12 +507,13 @@ const GEAR_FIELDS: [&str; 3] = ["f_pt", "f_fa", "phi"];
 const PLANET_FIELDS: [&str; 5] = ["f_pt", "f_fa_sun", "phi_sun", "f_fa_ring", "phi_ring"];
 
 impl ToothDraws {
-    fn new(seed: u64, nominal: &Design, e: &StudyErrors) -> ToothDraws {
+    /// The draws of `[study.errors]` from the streams under `prefix` (empty, or `sobolB/`).
+    fn new(seed: u64, nominal: &Design, e: &StudyErrors, prefix: &str) -> ToothDraws {
         let g = &nominal.planetary;
         let rules = |z| ErrorRules::new(e, nominal, g.module, z);
         let gear = |name: &str, z: u32| {
             let r = rules(z);
-            GearDraws::new(seed, name, GEAR_FIELDS, [r.pitch, r.form, r.phase], z)
+            GearDraws::new(seed, prefix, name, GEAR_FIELDS, [r.pitch, r.form, r.phase], z)
         };
         let p = rules(g.zp);
         let planet_rules = [p.pitch, p.form, p.phase, p.form, p.phase];
@@ -397,7 +521,7 @@ impl ToothDraws {
             sun: gear("sun", g.zs),
             ring: gear("ring", g.zr),
             planets: (1..=g.n)
-                .map(|n| GearDraws::new(seed, &format!("planet{n}"), PLANET_FIELDS, planet_rules, g.zp))
+                .map(|n| GearDraws::new(seed, prefix, &format!("planet{n}"), PLANET_FIELDS, planet_rules, g.zp))
                 .collect(),
         }
     }
@@ -432,6 +556,8 @@ fn planet_slots(r: &mut PlanetToothRecord) -> [&mut f64; 5] {
 #[derive(Debug, Clone)]
 struct InclusionDraws {
     seed: u64,
+    /// The path prefix of its streams (empty, or `sobolB/`).
+    prefix: String,
     t_from: f64,
     t_to: f64,
     /// λ·T, the mean count.
@@ -445,7 +571,7 @@ struct InclusionDraws {
 }
 
 impl InclusionDraws {
-    fn new(study: &StudySection, inc: &StudyInclusions) -> InclusionDraws {
+    fn new(study: &StudySection, inc: &StudyInclusions, prefix: &str) -> InclusionDraws {
         let mean = inc.rate * (study.t_to - study.t_from);
         let dist = |spec: &DistSpec| {
             spec.distribution(None)
@@ -453,11 +579,12 @@ impl InclusionDraws {
         };
         InclusionDraws {
             seed: study.seed,
+            prefix: prefix.to_string(),
             t_from: study.t_from,
             t_to: study.t_to,
             mean,
             cap: inc.cap.unwrap_or_else(|| poisson::cap(mean)),
-            count: Stream::new(study.seed, "inclusions/count"),
+            count: Stream::new(study.seed, &format!("{prefix}inclusions/count")),
             amplitude: dist(&inc.amplitude),
             width: dist(&inc.width),
             tau: dist(&inc.tau),
@@ -487,7 +614,8 @@ impl InclusionDraws {
 
     /// Inclusion `k` of instance `i`.
     fn inclusion(&self, i: u64, k: u64) -> PulseDesign {
-        let u = |field: &str| Stream::new(self.seed, &format!("inclusions/{k}/{field}")).uniform(i, DRAW);
+        let u =
+            |field: &str| Stream::new(self.seed, &format!("{}inclusions/{k}/{field}", self.prefix)).uniform(i, DRAW);
         let start = self.t_from + u("t") * (self.t_to - self.t_from);
         let w = self.width.quantile(u("w"));
         PulseDesign {

@@ -6,6 +6,7 @@ use crate::integration::InstanceInputs;
 use crate::integration::{Fate, InstanceResult};
 use crate::output::parquet::{Column, Table};
 use crate::stats::window::{Extreme, StatRecord};
+use crate::study::summary::SOBOL_MATRIX;
 
 /// Reads one shaft's damage from a record.
 type ShaftGetter = fn(&ShaftDamage) -> f64;
@@ -40,6 +41,20 @@ pub fn table(rows: &[Row], scalar_columns: &[String], fatigue: Option<&FatigueCo
         push_fatigue(&mut t, rows, config);
     }
     t
+}
+
+/// A saltelli study's `sobol_base` (base sample j) and `sobol_matrix` (m: 0 for A, 1 for B,
+/// 2 + f for A_B^(f)) of instance `i = j·width + m` (`study::plan`), after the other columns.
+pub fn push_saltelli(t: &mut Table, rows: &[Row], width: u64) {
+    let i = |r: &Row| r.inputs.instance;
+    t.push(
+        "sobol_base",
+        Column::I64(rows.iter().map(|r| (i(r) / width) as i64).collect()),
+    );
+    t.push(
+        SOBOL_MATRIX,
+        Column::I64(rows.iter().map(|r| (i(r) % width) as i64).collect()),
+    );
 }
 
 fn list(rows: &[Row], f: impl Fn(&InstanceInputs) -> Vec<f64>) -> Column {

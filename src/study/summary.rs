@@ -5,7 +5,7 @@
 
 use super::rows::TOOTH_DAMAGE_NAMES;
 use crate::integration::Fate;
-use crate::output::parquet::{read_column, read_table, Column, OutputError, Table};
+use crate::output::parquet::{column_names, read_column, read_table, Column, OutputError, Table};
 use crate::scenario::study::{Threshold, ThresholdOp, FAILURE_FLAGS};
 use crate::stats::binomial::{clopper_pearson, quantile_interval};
 use crate::stats::quantile::quantile_sorted;
@@ -13,7 +13,8 @@ use crate::stats::sample::Summary;
 use crate::stats::window::NUMERIC_STATISTICS;
 use std::path::{Path, PathBuf};
 
-/// The rows of all parts, in instance order, read one column at a time.
+/// The rows of all parts, in instance order, read one column at a time: of a saltelli study
+/// only its A rows ([`Rows::open`]) or all ([`Rows::open_all`]).
 pub struct Rows {
     parts: Vec<PathBuf>,
     /// For each part, its row positions in the global instance order.
@@ -22,17 +23,40 @@ pub struct Rows {
 }
 
 impl Rows {
-    /// Reads the `instance` column of every part and orders the rows by it.
+    /// Reads the `instance` column of every part and orders the rows by it. Of a saltelli
+    /// study (a `sobol_matrix` column) only the A rows are kept: they are a random sample of
+    /// the inputs, which the B and A_B^(f) rows are not (issue 13 item 2).
     pub fn open(parts: &[PathBuf]) -> Result<Rows, OutputError> {
-        let mut ids: Vec<i64> = Vec::new();
+        Rows::open_where(parts, true)
+    }
+
+    /// Every row of every part in instance order, the B and A_B^(f) rows of a saltelli study
+    /// too.
+    pub fn open_all(parts: &[PathBuf]) -> Result<Rows, OutputError> {
+        Rows::open_where(parts, false)
+    }
+
+    fn open_where(parts: &[PathBuf], a_rows_only: bool) -> Result<Rows, OutputError> {
+        let (mut ids, mut keep): (Vec<i64>, Vec<bool>) = (Vec::new(), Vec::new());
         for p in parts {
-            ids.extend(read_column(p, "instance")?.i64_column("instance")?);
+            let part_ids = read_column(p, "instance")?.i64_column("instance")?;
+            if a_rows_only && column_names(p)?.iter().any(|c| c == SOBOL_MATRIX) {
+                keep.extend(
+                    read_column(p, SOBOL_MATRIX)?
+                        .i64_column(SOBOL_MATRIX)?
+                        .iter()
+                        .map(|&m| m == 0),
+                );
+            } else {
+                keep.extend(part_ids.iter().map(|_| true));
+            }
+            ids.extend(part_ids);
         }
-        let mut order: Vec<usize> = (0..ids.len()).collect();
+        let mut order: Vec<usize> = (0..ids.len()).filter(|&i| keep[i]).collect();
         order.sort_by_key(|&i| ids[i]);
         Ok(Rows {
             parts: parts.to_vec(),
-            len: ids.len(),
+            len: order.len(),
             order,
         })
     }
@@ -69,6 +93,9 @@ impl Rows {
         self.len == 0
     }
 }
+
+/// The row column of a saltelli study's matrix (`study::rows::push_saltelli`).
+pub const SOBOL_MATRIX: &str = "sobol_matrix";
 
 /// `NaN` (an empty or single-value moment) as null.
 fn finite(x: f64) -> Option<f64> {
