@@ -311,3 +311,30 @@ fn saltelli_without_a_factor_is_refused() {
         "{err}"
     );
 }
+
+#[test]
+fn a_sharded_saltelli_study_summarizes_to_the_unsharded_bits() {
+    let dir = tempfile::tempdir().unwrap();
+    let tolerances = "\"load.m0\" = { dist = \"normal\", rel_sd = 0.1, min = 50000.0, max = 90000.0 }";
+    let sc = paper_study(dir.path(), "saltelli", 5, tolerances, true);
+    let (whole, sharded) = (dir.path().join("whole"), dir.path().join("sharded"));
+    drumdrive_ok(&["study", &sc, "--out", whole.to_str().unwrap()]);
+    for k in 0..3 {
+        drumdrive_ok(&[
+            "study",
+            &sc,
+            "--out",
+            sharded.to_str().unwrap(),
+            "--shard",
+            &format!("{k}/3"),
+        ]);
+    }
+    drumdrive_ok(&["summarize", sharded.to_str().unwrap()]);
+    for f in ["summary.parquet", "exceedance.parquet", "sensitivity.parquet"] {
+        assert_eq!(
+            columns_as_text(&sharded.join(f), &[], |_| true),
+            columns_as_text(&whole.join(f), &[], |_| true),
+            "{f}"
+        );
+    }
+}

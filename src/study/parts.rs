@@ -14,6 +14,7 @@
 //!   backend keys and equal to the one it stores), unless a mix is allowed.
 
 use super::directory::DirError;
+use super::plan::instance_count;
 use super::shard::Shard;
 use crate::output::parquet::{read_column_decoding_all, ReadTable};
 use crate::provenance::{ComputedBy, Provenance, StudyKey};
@@ -52,7 +53,7 @@ impl Parts {
         let found = complete_split(instances, discover(instances)?)?;
         let mut first = Some(read_column_decoding_all(&found[0].1, "instance")?);
         let (scenario, study_id) = own_study(&found[0].1, first.as_ref().expect("read").metadata())?;
-        let total = scenario.study().expect("a study scenario").instances;
+        let total = instance_count(scenario.study().expect("a study scenario"));
         let mut parts: Vec<Part> = Vec::with_capacity(found.len());
         for (shard, path) in found {
             let table = match first.take() {

@@ -126,6 +126,15 @@ pub fn sobol_factors(study: &StudySection) -> Vec<String> {
         .collect()
 }
 
+/// The instances a study of `study` integrates: `instances`, or under saltelli
+/// `instances·(k + 2)` for its k factors.
+pub fn instance_count(study: &StudySection) -> u64 {
+    match study.design {
+        SamplingDesign::Saltelli => study.instances * (sobol_factors(study).len() as u64 + 2),
+        _ => study.instances,
+    }
+}
+
 /// The names of the two grouped factors of a saltelli design.
 pub const TOOTH_ERRORS: &str = "tooth_errors";
 pub const INCLUSIONS: &str = "inclusions";
@@ -175,12 +184,8 @@ impl StudyPlan {
                 .as_ref()
                 .map(|inc| InclusionDraws::new(study, inc, SOBOL_B)),
         });
-        let factors = sobol_factors(study).len() as u64;
         let plan = StudyPlan {
-            instances: match &saltelli {
-                Some(_) => study.instances * (factors + 2),
-                None => study.instances,
-            },
+            instances: instance_count(study),
             seed: study.seed,
             design_kind: study.design,
             columns: tolerances.iter().map(|t| t.column.clone()).collect(),
