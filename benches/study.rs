@@ -47,6 +47,7 @@ fn run(instances: u64, steps: u64, threads: usize, dir: &Path) -> f64 {
         threads,
         chunk: 256,
         shard: Shard::ALL,
+        round: None,
     };
     let mut writer = TableWriter::create(&dir.join("part.parquet"), &[], true).expect("writer");
     let start = Instant::now();
@@ -57,6 +58,7 @@ fn run(instances: u64, steps: u64, threads: usize, dir: &Path) -> f64 {
         &CpuBackend,
         &mut |t| Ok(writer.write(t)?),
         &mut |_| {},
+        &mut |_, _| false,
     )
     .expect("study");
     writer.finish().expect("finish");

@@ -37,6 +37,12 @@ pub trait Backend: Sync {
         usize::MAX
     }
 
+    /// Whether a partial batch costs a whole one (the GPU's lockstep dispatches), so that a
+    /// stopped study's rounds are rounded up to whole chunks.
+    fn whole_batches(&self) -> bool {
+        false
+    }
+
     /// Integrates `inputs` (any instances, in any order) as `how` says: one result each, in
     /// the same order. Failures of single instances are fates, not errors; an error means
     /// the batch as a whole cannot be trusted.

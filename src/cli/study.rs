@@ -7,7 +7,7 @@ use super::progress::instances_bar;
 use crate::backends::Backend;
 use crate::output::parquet::write_table;
 use crate::study::directory::{StudyDir, Summaries};
-use crate::study::execute::{run, study_scenario, StudyOptions};
+use crate::study::execute::{run, study_scenario, StopReport, StudyOptions};
 use crate::study::paired::compare_studies;
 use crate::study::summary::summaries_report;
 use std::path::Path;
@@ -39,6 +39,9 @@ pub fn study(
     if let Some(w) = report.fates.invalid_warning() {
         eprintln!("warning: {w}");
     }
+    if let Some(s) = &report.stop {
+        println!("{}", stop_text(s));
+    }
     match &report.summaries {
         Some(s) => print_summaries(s),
         None => Ok(()),
@@ -57,6 +60,30 @@ pub fn compare(a: &Path, b: &Path, out: &Path) -> anyhow::Result<()> {
     println!("{}", c.report());
     println!("wrote {}", out.display());
     Ok(())
+}
+
+/// `stopped after round 3 at 3072 instances: every rule holds (rel_half_width 0.18, …)`, or
+/// that `max_instances` was reached first, and where the rounds are.
+fn stop_text(s: &StopReport) -> String {
+    let r = &s.last;
+    let values: Vec<String> = [
+        ("rel_half_width", r.rel_half_width),
+        ("abs_half_width", r.abs_half_width),
+        ("cov", r.cov),
+        ("mean_rel_half_width", r.mean_rel_half_width),
+    ]
+    .iter()
+    .filter_map(|(name, v)| v.map(|v| format!("{name} {v:.4}")))
+    .collect();
+    let outcome = if r.met {
+        format!("stopped after round {} at {} instances: every rule holds", r.round, r.n)
+    } else {
+        format!(
+            "reached max_instances = {} after round {} before every rule held",
+            s.max_instances, r.round
+        )
+    };
+    format!("{outcome} ({}); rounds in {}", values.join(", "), s.path.display())
 }
 
 fn print_summaries(s: &Summaries) -> anyhow::Result<()> {

@@ -457,6 +457,19 @@ impl TableWriter {
         writer.flush().map_err(|e| parquet_error(path, e))
     }
 
+    /// Adds `metadata` to the footer's key-value metadata, for what is known only when the
+    /// rows are written (a stopped study's count). After the first write; a key given at
+    /// [`TableWriter::create`] must not be repeated.
+    pub fn append_metadata(&mut self, metadata: &[(String, String)]) -> Result<(), OutputError> {
+        let (writer, _) = self.writer.as_mut().ok_or_else(|| OutputError::NothingWritten {
+            path: self.final_path.clone(),
+        })?;
+        for (key, value) in metadata {
+            writer.append_key_value_metadata(KeyValue::new(key.clone(), value.clone()));
+        }
+        Ok(())
+    }
+
     /// Closes the file and syncs it to disk: complete under its temporary name, for
     /// [`commit`] to move into place (with the other files of its set). Fails, removing the
     /// temporary file, if nothing was written.

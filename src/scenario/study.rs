@@ -203,6 +203,54 @@ pub struct StudySection {
     pub errors: Option<StudyErrors>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inclusions: Option<StudyInclusions>,
+    /// Stop at a target confidence instead of at `instances`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop: Option<StudyStop>,
+}
+
+/// `[study.stop]` (issue 13 item 1): the study runs in rounds of `round` instances and stops
+/// after the first round at which every given rule holds, or at `max_instances`. With it,
+/// `instances` is not read: the files record the count the study reached.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyStop {
+    /// Every threshold's Clopper–Pearson 95 % half-width `(hi − lo)/2 ≤ r·p̂`, once k ≥ 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rel_half_width: Option<f64>,
+    /// Every threshold's half-width `≤ a`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub abs_half_width: Option<f64>,
+    /// Every threshold's coefficient of variation `√((1 − p̂)/(n·p̂)) ≤ c`, once k ≥ 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cov: Option<f64>,
+    /// The Student-t 95 % half-width of the mean of every statistic in `statistics`
+    /// `≤ m·|mean|`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mean_rel_half_width: Option<f64>,
+    /// The statistics of `mean_rel_half_width`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub statistics: Vec<String>,
+    /// The most instances the study integrates, 1 ≤ max ≤ [`super::MAX_INSTANCES`].
+    pub max_instances: u64,
+    /// Instances per round (default [`DEFAULT_ROUND`]); on the GPU a round is rounded up to
+    /// whole chunks.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub round: Option<u64>,
+}
+
+/// Instances per round of a stopped study unless `round` says otherwise.
+pub const DEFAULT_ROUND: u64 = 1024;
+
+impl StudyStop {
+    /// Instances per round.
+    pub fn round(&self) -> u64 {
+        self.round.unwrap_or(DEFAULT_ROUND)
+    }
+
+    /// Whether a rule needs thresholds (all but `mean_rel_half_width`).
+    pub fn has_threshold_rule(&self) -> bool {
+        self.rel_half_width.is_some() || self.abs_half_width.is_some() || self.cov.is_some()
+    }
 }
 
 impl StudySection {

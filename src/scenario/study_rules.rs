@@ -5,7 +5,8 @@
 use super::issues::{physical, real, toml_repr, Issues};
 use super::relations::grid_steps;
 use super::study::{
-    DistSpec, SamplingDesign, StudyErrors, StudyInclusions, StudySection, Threshold, ISO_GRADES, THRESHOLD_FLAGS,
+    DistSpec, SamplingDesign, StudyErrors, StudyInclusions, StudySection, StudyStop, Threshold, ISO_GRADES,
+    THRESHOLD_FLAGS,
 };
 use super::RunSection;
 use crate::model::design::{real_parameter_paths, real_parameter_unit, Design, INTEGER_PARAMETER_PATHS};
@@ -40,6 +41,9 @@ pub(super) fn values(out: &mut Issues, s: &StudySection) {
     if s.design == SamplingDesign::Saltelli {
         saltelli(out, s);
     }
+    if let Some(stop) = &s.stop {
+        stop_rules(out, s, stop);
+    }
     out.non_negative("study.t_from", s.t_from);
     out.positive("study.t_to", s.t_to);
     if let Some(m) = s.max_compression_m {
@@ -53,6 +57,90 @@ pub(super) fn values(out: &mut Issues, s: &StudySection) {
     }
     if let Some(inc) = &s.inclusions {
         inclusion_counts(out, s, inc);
+    }
+}
+
+/// `[study.stop]`: at least one rule, each a finite positive bound (the absolute half-width
+/// below 1), `statistics` exactly with `mean_rel_half_width` and each a summarised
+/// statistic, thresholds for the threshold rules, counts in range, and a design whose first
+/// n instances are the study of n (`random`: under `lhs` and `saltelli` they are not).
+fn stop_rules(out: &mut Issues, s: &StudySection, stop: &StudyStop) {
+    let rules = [
+        ("rel_half_width", stop.rel_half_width),
+        ("abs_half_width", stop.abs_half_width),
+        ("cov", stop.cov),
+        ("mean_rel_half_width", stop.mean_rel_half_width),
+    ];
+    if rules.iter().all(|(_, v)| v.is_none()) {
+        out.push(
+            "study.stop",
+            "(no rule)",
+            "needs at least one of rel_half_width, abs_half_width, cov, mean_rel_half_width",
+        );
+    }
+    for (name, value) in rules {
+        if let Some(v) = value {
+            let field = format!("study.stop.{name}");
+            if name == "abs_half_width" {
+                if !(v > 0.0 && v < 1.0) {
+                    out.push(field, real(v), "must be in (0, 1): a probability's half-width");
+                }
+            } else {
+                out.positive(&field, v);
+            }
+        }
+    }
+    if stop.mean_rel_half_width.is_some() && stop.statistics.is_empty() {
+        out.push(
+            "study.stop.statistics",
+            "[]",
+            "needs the statistics whose mean mean_rel_half_width bounds",
+        );
+    }
+    if stop.mean_rel_half_width.is_none() && !stop.statistics.is_empty() {
+        out.push(
+            "study.stop.statistics",
+            format!("{:?}", stop.statistics),
+            "is only read with mean_rel_half_width",
+        );
+    }
+    for (k, name) in stop.statistics.iter().enumerate() {
+        let summarised = NUMERIC_STATISTICS.contains(&name.as_str()) && !name.ends_with("_planet");
+        if !summarised {
+            let rule = format!(
+                "must be a numeric statistic of the summary; allowed: one of {}",
+                NUMERIC_STATISTICS
+                    .iter()
+                    .filter(|n| !n.ends_with("_planet"))
+                    .copied()
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            out.push(format!("study.stop.statistics[{k}]"), name, rule);
+        }
+    }
+    if stop.has_threshold_rule() && s.threshold.is_empty() {
+        out.push(
+            "study.stop",
+            "rel_half_width, abs_half_width or cov",
+            "bound thresholds' intervals, and the study has no [[study.threshold]]",
+        );
+    }
+    if !(1..=MAX_INSTANCES).contains(&stop.max_instances) {
+        out.push(
+            "study.stop.max_instances",
+            stop.max_instances,
+            format!("must be in 1..={MAX_INSTANCES} (MAX_INSTANCES)"),
+        );
+    }
+    if stop.round == Some(0) {
+        out.push("study.stop.round", 0, "must be at least 1");
+    }
+    if s.design != SamplingDesign::Random {
+        let design = toml_repr(&s.design);
+        let rule = "must be \"random\" with [study.stop]: a stopped study is the study of the \
+                    count it reached only when instance i's inputs depend on (seed, i) alone";
+        out.push("study.design", design, rule);
     }
 }
 

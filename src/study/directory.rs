@@ -180,6 +180,11 @@ impl StudyDir {
         self.root.join("sensitivity.parquet")
     }
 
+    /// `DIR/stop.parquet`: a stopped study's rounds and rule values.
+    pub fn stop(&self) -> PathBuf {
+        self.root.join("stop.parquet")
+    }
+
     /// `DIR/spectra.parquet`, the spectra of the whole study.
     pub fn spectra(&self) -> PathBuf {
         self.root.join("spectra.parquet")

@@ -44,6 +44,24 @@ pub struct Execution {
     /// Instances per chunk (one backend batch), at most the backend's largest.
     pub chunk: usize,
     pub shard: Shard,
+    /// A stopped study's round, instances: no chunk crosses a multiple of it, and the study
+    /// may stop at each (`None`: no rounds).
+    pub round: Option<u64>,
+}
+
+impl Execution {
+    /// The round on `backend`: `round`, or rounded up to whole chunks where a partial chunk
+    /// costs a whole one.
+    pub fn round_on(&self, backend: &dyn Backend) -> Option<u64> {
+        let chunk = self.chunk.clamp(1, backend.max_batch()) as u64;
+        self.round.map(|r| {
+            if backend.whole_batches() {
+                r.div_ceil(chunk) * chunk
+            } else {
+                r
+            }
+        })
+    }
 }
 
 /// What a shard's integration found besides its rows.
@@ -99,6 +117,9 @@ pub fn integrate_checked(
 /// fatigue, the spectra summed over this shard's completed and stalled instances (each
 /// chunk's records or, on the GPU, its device sums are added, then dropped). Memory stays
 /// one row group of rows plus one chunk of instances.
+///
+/// With rounds ([`Execution::round`]), `round_end` sees every chunk's rows and the
+/// instances done, and the study stops when it returns true at the end of a round.
 pub fn run_study(
     plan: &StudyPlan,
     how: &Integration,
@@ -106,6 +127,7 @@ pub fn run_study(
     backend: &dyn Backend,
     sink: &mut dyn FnMut(Table) -> Result<(), StudyError>,
     progress: &mut dyn FnMut(u64),
+    round_end: &mut dyn FnMut(&Table, u64) -> bool,
 ) -> Result<Tally, StudyError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(exec.threads)
@@ -120,9 +142,11 @@ pub fn run_study(
     let mut spectra = how.fatigue.map(|c| SpectraTotals::new(c, window_s, false));
     let mut fates = FateCounts::default();
     let chunk_size = exec.chunk.clamp(1, backend.max_batch());
+    let round = exec.round_on(backend);
     let mut pending: Option<Table> = None;
     while indices.peek().is_some() {
-        let chunk: Vec<u64> = indices.by_ref().take(chunk_size).collect();
+        let to_round_end = round.map_or(usize::MAX, |r| (r - done % r) as usize);
+        let chunk: Vec<u64> = indices.by_ref().take(chunk_size.min(to_round_end)).collect();
         let inputs = pool.install(|| chunk.par_iter().map(|&i| plan.inputs(i)).collect::<Result<Vec<_>, _>>())?;
         let batch = pool.install(|| integrate_checked(plan, backend, &inputs, how))?;
         if let Some(totals) = spectra.as_mut() {
@@ -138,6 +162,7 @@ pub fn run_study(
         if let Some(width) = plan.saltelli_width() {
             push_saltelli(&mut t, &rows, width);
         }
+        let stop = round.is_some() && round_end(&t, done + chunk.len() as u64);
         match pending.as_mut() {
             Some(p) => p.append(t).expect("chunks of one study share a schema"),
             None => pending = Some(t),
@@ -147,6 +172,9 @@ pub fn run_study(
         }
         done += chunk.len() as u64;
         progress(done);
+        if stop && round.is_some_and(|r| done % r == 0) {
+            break;
+        }
     }
     if let Some(p) = pending {
         sink(p)?;

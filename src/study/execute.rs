@@ -9,9 +9,10 @@ use super::engine::{run_study, Execution, StudyError};
 use super::fates::FateCounts;
 use super::plan::StudyPlan;
 use super::shard::Shard;
+use super::stop::{RoundValues, StopTracker};
 use crate::backends::Backend;
 use crate::output::files::{commit, OutputDir};
-use crate::output::parquet::{refuse_any_existing, OutputError, TableWriter};
+use crate::output::parquet::{refuse_any_existing, stage_table, OutputError, TableWriter};
 use crate::provenance::{ComputedBy, Provenance};
 use crate::scenario::{Scenario, ScenarioError};
 use std::path::{Path, PathBuf};
@@ -53,7 +54,24 @@ pub struct StudyReport {
     pub summaries: Option<Summaries>,
     /// How the part's instances ended.
     pub fates: FateCounts,
+    /// A stopped study's rounds (`DIR/stop.parquet`).
+    pub stop: Option<StopReport>,
 }
+
+/// How a stopped study ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StopReport {
+    /// `DIR/stop.parquet`.
+    pub path: PathBuf,
+    /// The last round's rule values (its `n` is the count reached).
+    pub last: RoundValues,
+    /// `[study.stop].max_instances`.
+    pub max_instances: u64,
+}
+
+/// The metadata keys that depend on a study's instance count, which a stopped study writes
+/// when it knows its count.
+const COUNT_KEYS: [&str; 3] = ["drumdrive.scenario", "drumdrive.instances", "drumdrive.study_id"];
 
 /// Most worker threads per available core (`--threads`): more threads than 8 per core only
 /// add stacks and scheduling (the instances are CPU-bound), and `--threads 100000` would
@@ -110,6 +128,17 @@ pub enum RunStudyError {
         .shard.n
     )]
     EmptyShards { shard: Shard, instances: u64 },
+    #[error(
+        "--shard {}: a study with [study.stop] runs as one process, which decides after each \
+         round whether to go on; run it without --shard",
+        .0.text()
+    )]
+    StopSharded(Shard),
+    #[error(
+        "--instances {0}: a study with [study.stop] sets its own count (up to \
+         study.stop.max_instances = {1}); change max_instances instead"
+    )]
+    StopInstances(u64, u64),
 }
 
 /// `shard 3` or `shards 3–4`: the shards of `shard`'s split beyond `instances`.
@@ -123,8 +152,11 @@ fn empty_shards(shard: Shard, instances: u64) -> String {
 /// The study scenario at `path`, with `--instances` applied.
 pub fn study_scenario(path: &Path, instances: Option<u64>) -> Result<Scenario, RunStudyError> {
     let scenario = Scenario::from_path(path)?;
-    if scenario.study().is_none() {
+    let Some(study) = scenario.study() else {
         return Err(RunStudyError::NoStudy(path.display().to_string()));
+    };
+    if let (Some(n), Some(stop)) = (instances, &study.stop) {
+        return Err(RunStudyError::StopInstances(n, stop.max_instances));
     }
     Ok(match instances {
         Some(n) => scenario.with_instances(n)?,
@@ -151,6 +183,10 @@ pub fn run(
             instances: plan.instances(),
         });
     }
+    let stop_rules = scenario.study().and_then(|s| s.stop.clone());
+    if stop_rules.is_some() && opts.shard != Shard::ALL {
+        return Err(RunStudyError::StopSharded(opts.shard));
+    }
     let how = plan.integration();
     let prov = Provenance::of_study(scenario, ComputedBy::of(backend));
     let part = dir.part(opts.shard);
@@ -162,9 +198,20 @@ pub fn run(
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
         chunk: opts.chunk.unwrap_or_else(|| backend.default_batch()),
         shard: opts.shard,
+        round: stop_rules.as_ref().map(|s| s.round()),
     };
-    let mut writer = TableWriter::create(&part, &prov.metadata(&opts.shard.text()), opts.force)?;
+    // A stopped study knows its count, and with it its scenario text and id, at the end.
+    let part_meta: Vec<(String, String)> = prov
+        .metadata(&opts.shard.text())
+        .into_iter()
+        .filter(|(k, _)| stop_rules.is_none() || !COUNT_KEYS.contains(&k.as_str()))
+        .collect();
+    let mut writer = TableWriter::create(&part, &part_meta, opts.force)?;
     let total = opts.shard.instances(plan.instances()).count() as u64;
+    let round = exec.round_on(backend);
+    let mut tracker = stop_rules
+        .as_ref()
+        .map(|s| StopTracker::new(s, &scenario.study().expect("a study").threshold));
     let steps_per_instance = how.window.n_to as u64;
     let tally = run_study(
         &plan,
@@ -179,7 +226,30 @@ pub fn run(
                 steps_per_instance,
             })
         },
+        &mut |t, done| {
+            let Some(tracker) = tracker.as_mut() else {
+                return false;
+            };
+            tracker.add(t);
+            let at_round_end = round.is_some_and(|r| done % r == 0) || done == total;
+            at_round_end && tracker.evaluate().met
+        },
     )?;
+    // The count reached, and the scenario and provenance of that count.
+    let reached = tracker.as_ref().and_then(|t| t.history().last()).map(|r| r.n);
+    let scenario = &match reached {
+        Some(n) => scenario.with_instances(n)?,
+        None => scenario.clone(),
+    };
+    let prov = Provenance::of_study(scenario, ComputedBy::of(backend));
+    if reached.is_some() {
+        let count_meta: Vec<(String, String)> = prov
+            .metadata(&opts.shard.text())
+            .into_iter()
+            .filter(|(k, _)| COUNT_KEYS.contains(&k.as_str()))
+            .collect();
+        writer.append_metadata(&count_meta)?;
+    }
     let spectra = tally.spectra;
     let mut staged = vec![writer.close()?];
     let mut spectra_dir = None;
@@ -195,6 +265,9 @@ pub fn run(
         if let Some(totals) = &spectra {
             staged.push(dir.stage_study_spectra(totals, &meta)?);
         }
+        if let Some(t) = &tracker {
+            staged.push(stage_table(&dir.stop(), t.table(), &meta, true)?);
+        }
         Some(Summaries {
             summary: dir.summary(),
             exceedance: dir.exceedance(),
@@ -205,17 +278,26 @@ pub fn run(
     } else {
         None
     };
-    let stale = dir.stale(&[dir.spectra_part(opts.shard)], &staged);
+    let stale = dir.stale(&[dir.spectra_part(opts.shard), dir.stop()], &staged);
     commit(staged, &stale)?;
     instances_dir.keep();
     if let Some(created) = spectra_dir {
         created.keep();
     }
+    let stop = tracker.as_ref().zip(stop_rules.as_ref()).map(|(t, s)| StopReport {
+        path: dir.stop(),
+        last: *t
+            .history()
+            .last()
+            .expect("a stopped study evaluates at least one round"),
+        max_instances: s.max_instances,
+    });
     Ok(StudyReport {
         part,
-        instances: total,
+        instances: reached.unwrap_or(total),
         spectra: spectra.map(|_| dir.spectra_part(opts.shard)),
         summaries,
         fates: tally.fates,
+        stop,
     })
 }

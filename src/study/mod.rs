@@ -11,4 +11,5 @@ pub mod plan;
 pub mod rows;
 pub mod sensitivity;
 pub mod shard;
+pub mod stop;
 pub mod summary;

@@ -135,6 +135,15 @@ pub fn instance_count(study: &StudySection) -> u64 {
     }
 }
 
+/// The instances a study of `study` may draw: [`instance_count`], or with `[study.stop]` up
+/// to its `max_instances`.
+pub fn drawable_instances(study: &StudySection) -> u64 {
+    study
+        .stop
+        .as_ref()
+        .map_or_else(|| instance_count(study), |s| s.max_instances)
+}
+
 /// The names of the two grouped factors of a saltelli design.
 pub const TOOTH_ERRORS: &str = "tooth_errors";
 pub const INCLUSIONS: &str = "inclusions";
@@ -185,7 +194,7 @@ impl StudyPlan {
                 .map(|inc| InclusionDraws::new(study, inc, SOBOL_B)),
         });
         let plan = StudyPlan {
-            instances: instance_count(study),
+            instances: drawable_instances(study),
             seed: study.seed,
             design_kind: study.design,
             columns: tolerances.iter().map(|t| t.column.clone()).collect(),

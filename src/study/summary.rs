@@ -374,6 +374,21 @@ fn exceeds(x: f64, threshold: &Threshold) -> bool {
     }
 }
 
+/// `(k, n)` of threshold `th` over `values` (its statistic per instance): n counts the
+/// instances with a value that did not fail (`failed`: a failure flag set; a failure flag's
+/// own threshold counts every instance), k those beyond the threshold.
+pub fn threshold_count(values: &[Option<f64>], failed: &[bool], th: &Threshold) -> (u64, u64) {
+    let flag_of_failure = FAILURE_FLAGS.contains(&th.statistic.as_str());
+    let counted: Vec<f64> = values
+        .iter()
+        .zip(failed)
+        .filter(|(_, &f)| flag_of_failure || !f)
+        .filter_map(|(v, _)| *v)
+        .collect();
+    let k = counted.iter().filter(|&&x| exceeds(x, th)).count() as u64;
+    (k, counted.len() as u64)
+}
+
 /// `exceedance.parquet`: per threshold `statistic, op, value, k, n, p, cp_lo95, cp_hi95,
 /// p_conservative`. `n` counts the instances with a value (completed ones), `k` those beyond
 /// the threshold, `p = k/n` with its Clopper–Pearson interval; the conservative estimate
@@ -389,16 +404,8 @@ pub fn exceedance_table(rows: &Rows, thresholds: &[Threshold]) -> Result<Table, 
     let bad = failed.iter().filter(|&&f| f).count() as u64;
     let mut t = ThresholdColumns::default();
     for th in thresholds {
-        let values = rows.column(&th.statistic)?;
+        let (k, n) = threshold_count(&rows.column(&th.statistic)?, &failed, th);
         let flag_of_failure = FAILURE_FLAGS.contains(&th.statistic.as_str());
-        let counted: Vec<f64> = values
-            .iter()
-            .zip(&failed)
-            .filter(|(_, &f)| flag_of_failure || !f)
-            .filter_map(|(v, _)| *v)
-            .collect();
-        let n = counted.len() as u64;
-        let k = counted.iter().filter(|&&x| exceeds(x, th)).count() as u64;
         let (lo, hi) = if n > 0 {
             clopper_pearson(k, n, 0.95)
         } else {

@@ -94,6 +94,10 @@ impl Backend for GpuBackend {
     }
 
     /// The adapter's name and driver, the wgpu version and the shaders' hash.
+    fn whole_batches(&self) -> bool {
+        true
+    }
+
     fn provenance(&self) -> Vec<(String, String)> {
         let info = self.context.adapter_info();
         vec![
