@@ -268,3 +268,38 @@ fn precision_rules_and_adapters() {
     let out = drumdrive_ok(&["adapters"]);
     assert!(String::from_utf8_lossy(&out.stdout).contains("SHADER_F64"));
 }
+
+#[test]
+fn a_stopped_gpu_study_rounds_its_rounds_up_to_whole_chunks() {
+    if !gpu_present() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = std::fs::read_to_string("scenarios/gpu-validate.toml").unwrap();
+    text.push_str(
+        "\n[study.stop]\nmean_rel_half_width = 1e-9\nstatistics = [\"peak_sp_force_n\"]\nmax_instances = 40\nround = 10\n",
+    );
+    let sc = dir.path().join("stop.toml");
+    std::fs::write(&sc, text).unwrap();
+    let out = dir.path().join("out");
+    let o = drumdrive_ok(&[
+        "study",
+        sc.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--backend",
+        "gpu",
+        "--chunk",
+        "16",
+    ]);
+    // Rounds of 10 become whole chunks of 16; the rule cannot hold, so the study ends at 40.
+    let rounds = read_table(&out.join("stop.parquet")).unwrap();
+    assert_eq!(rounds.i64_column("n").unwrap(), vec![16, 32, 40]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("reached max_instances = 40"));
+    assert_eq!(
+        read_table(&out.join("instances/part-0-of-1.parquet"))
+            .unwrap()
+            .num_rows(),
+        40
+    );
+}
