@@ -46,6 +46,9 @@ enum Command {
         /// With --study-instance: the study's instance count (matters for lhs).
         #[arg(long, value_name = "N", requires = "study_instance")]
         instances: Option<u64>,
+        /// With --study-instance: the outside design the study was placed by.
+        #[arg(long, value_name = "FILE", requires = "study_instance", conflicts_with = "instances")]
+        design: Option<PathBuf>,
         #[command(flatten)]
         backend: BackendOptions,
     },
@@ -66,6 +69,10 @@ enum Command {
         /// Override the study's instance count.
         #[arg(long)]
         instances: Option<u64>,
+        /// Place the instances by an outside design: a Parquet or CSV table whose columns are
+        /// dotted parameter paths (one instance per row; the file sets the count).
+        #[arg(long, value_name = "FILE", conflicts_with = "instances")]
+        design: Option<PathBuf>,
         /// Worker threads, 1 to 8 × the available cores (default: all cores).
         #[arg(long, value_parser = parse_threads)]
         threads: Option<usize>,
@@ -141,19 +148,21 @@ pub fn main() -> ExitCode {
             force,
             study_instance,
             instances,
+            design,
             backend,
         } => backend
             .backend()
             .map_err(anyhow::Error::from)
             .and_then(|b| match study_instance {
                 None => run::run(&scenario, &out, force, b.as_ref()),
-                Some(k) => run::run_study_instance(&scenario, &out, force, k, instances, b.as_ref()),
+                Some(k) => run::run_study_instance(&scenario, &out, force, k, instances, design.as_deref(), b.as_ref()),
             }),
         Command::Modes { scenario } => modes::modes(&scenario),
         Command::Study {
             scenario,
             out,
             instances,
+            design,
             threads,
             shard,
             chunk,
@@ -166,7 +175,7 @@ pub fn main() -> ExitCode {
                 chunk,
                 force,
             };
-            study::study(&scenario, &out, instances, &opts, b.as_ref())
+            study::study(&scenario, &out, instances, design.as_deref(), &opts, b.as_ref())
         }),
         Command::Summarize { dir, allow_mixed } => study::summarize(&dir, allow_mixed),
         Command::Compare { a, b, out } => study::compare(&a, &b, &out),

@@ -7,6 +7,7 @@ use crate::backends::Backend;
 use crate::output::text::{damage_report, window_report};
 use crate::run::{replay_instance, run_scenario, RunReport};
 use crate::scenario::Scenario;
+use crate::study::design_file::DesignTable;
 use crate::study::execute::study_scenario;
 use std::path::Path;
 
@@ -40,12 +41,16 @@ pub fn run_study_instance(
     force: bool,
     k: u64,
     instances: Option<u64>,
+    design: Option<&Path>,
     backend: &dyn Backend,
 ) -> anyhow::Result<()> {
     if backend.name() != "cpu" {
         anyhow::bail!("--study-instance reproduces a row of the CPU reference: use --backend cpu");
     }
-    let scenario = study_scenario(path, instances)?;
+    let mut scenario = study_scenario(path, instances)?;
+    if let Some(file) = design {
+        scenario = scenario.with_design_table(DesignTable::read(file, &scenario)?)?;
+    }
     warn(&scenario);
     let report = replay_instance(&scenario, k, out, force, backend)?;
     if let Some(output) = &report.output {

@@ -1,4 +1,5 @@
-//! `drumdrive study SCENARIO --out DIR [--instances N] [--threads N] [--shard K/N] [--force]`,
+//! `drumdrive study SCENARIO --out DIR [--instances N | --design FILE] [--threads N] [--shard K/N]
+//! [--force]`,
 //! `drumdrive summarize DIR [--allow-mixed]` and `drumdrive compare DIR_A DIR_B`: the
 //! library's [`crate::study::execute`], [`StudyDir::summarize_with`] and
 //! [`crate::study::paired`], with a progress bar and what they wrote.
@@ -6,6 +7,7 @@
 use super::progress::instances_bar;
 use crate::backends::Backend;
 use crate::output::parquet::write_table;
+use crate::study::design_file::DesignTable;
 use crate::study::directory::{StudyDir, Summaries};
 use crate::study::execute::{run, study_scenario, StopReport, StudyOptions};
 use crate::study::paired::compare_studies;
@@ -17,10 +19,14 @@ pub fn study(
     scenario: &Path,
     out: &Path,
     instances: Option<u64>,
+    design: Option<&Path>,
     opts: &StudyOptions,
     backend: &dyn Backend,
 ) -> anyhow::Result<()> {
-    let scenario = study_scenario(scenario, instances)?;
+    let mut scenario = study_scenario(scenario, instances)?;
+    if let Some(file) = design {
+        scenario = scenario.with_design_table(DesignTable::read(file, &scenario)?)?;
+    }
     super::warn(&scenario);
     let mut bar = None;
     let report = run(&scenario, &StudyDir::new(out), opts, backend, &mut |p| {

@@ -25,7 +25,7 @@ mod values;
 
 pub use issues::{Issue, Issues};
 pub use relations::{recorded_rows, GRID_TOLERANCE_STEPS, MAX_RECORDED_ROWS, MAX_STEPS};
-pub use study_rules::{MAX_INCLUSIONS, MAX_INCLUSION_MEAN, MAX_INSTANCES};
+pub use study_rules::{design_column_rule, design_value_rule, MAX_INCLUSIONS, MAX_INCLUSION_MEAN, MAX_INSTANCES};
 pub use values::{MAX_PICKS, MAX_POLE_PAIRS, MAX_TEETH};
 
 use crate::integration::default_max_compression;
@@ -80,6 +80,9 @@ pub struct Scenario {
     fatigue: Option<FatigueSection>,
     text: String,
     origin: String,
+    /// The outside design attached by [`Scenario::with_design_table`] (its key is in the
+    /// study section).
+    design_table: Option<std::sync::Arc<crate::study::design_file::DesignTable>>,
 }
 
 /// Why a scenario could not be read. Every message names the scenario's path (or the origin
@@ -174,7 +177,37 @@ impl Scenario {
             fatigue: file.fatigue,
             text,
             origin,
+            design_table: None,
         })
+    }
+
+    /// The same scenario with the outside design `table` attached: the study's instance
+    /// count becomes the table's rows and its `design_file` the table's key (issue 13 item
+    /// 3). An error without a `[study]`.
+    pub fn with_design_table(&self, table: crate::study::design_file::DesignTable) -> Result<Scenario, ScenarioError> {
+        let mut file = self.file();
+        let Some(study) = file.study.as_mut() else {
+            let mut issues = Issues::default();
+            issues.push(
+                "study",
+                "(none)",
+                "--design needs a [study] section: the scenario has none",
+            );
+            return Err(ScenarioError::Invalid {
+                origin: self.origin.clone(),
+                issues,
+            });
+        };
+        study.instances = table.rows.len() as u64;
+        study.design_file = Some(table.key.clone());
+        let mut scenario = Scenario::from_file(file, self.text.clone(), self.origin.clone())?;
+        scenario.design_table = Some(std::sync::Arc::new(table));
+        Ok(scenario)
+    }
+
+    /// The outside design attached by [`Scenario::with_design_table`].
+    pub fn design_table(&self) -> Option<&crate::study::design_file::DesignTable> {
+        self.design_table.as_deref()
     }
 
     /// The scenario as a file struct again.

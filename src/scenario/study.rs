@@ -206,6 +206,23 @@ pub struct StudySection {
     /// Stop at a target confidence instead of at `instances`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stop: Option<StudyStop>,
+    /// The outside design the instances were placed by (`--design FILE`), as every file's
+    /// resolved scenario records it, so that its hash enters the study id. Set by
+    /// [`crate::scenario::Scenario::with_design_table`], not written by hand.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub design_file: Option<DesignFileKey>,
+}
+
+/// What identifies an outside design (issue 13 item 3).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignFileKey {
+    /// The file's name as given.
+    pub file: String,
+    /// FNV-1a 64 of its bytes, hex.
+    pub fnv1a64: String,
+    /// Its parameter columns, dotted paths, in file order.
+    pub columns: Vec<String>,
 }
 
 /// `[study.stop]` (issue 13 item 1): the study runs in rounds of `round` instances and stops

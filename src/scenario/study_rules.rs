@@ -44,6 +44,18 @@ pub(super) fn values(out: &mut Issues, s: &StudySection) {
     if let Some(stop) = &s.stop {
         stop_rules(out, s, stop);
     }
+    if s.design_file.is_some() && s.design != SamplingDesign::Random {
+        let rule = "must be \"random\" with a design file: the file places the instances, the \
+                    other draws are random";
+        out.push("study.design", toml_repr(&s.design), rule);
+    }
+    if s.design_file.is_some() && s.stop.is_some() {
+        out.push(
+            "study.stop",
+            "(given)",
+            "cannot be used with a design file: the file fixes the instances",
+        );
+    }
     out.non_negative("study.t_from", s.t_from);
     out.positive("study.t_to", s.t_to);
     if let Some(m) = s.max_compression_m {
@@ -274,6 +286,27 @@ fn tolerance(out: &mut Issues, nominal: &mut Design, key: &str, spec: &DistSpec,
         .and_then(|v| checked_distribution(&field, spec, Some(v), parameter_domain(key)));
     if let Err(rule) = checked {
         out.push(field, value, rule);
+    }
+}
+
+/// Whether real parameter `path` may be a column of an outside design (`--design FILE`): as
+/// for a tolerance key, a set real parameter that `[study.errors]` does not draw per tooth.
+pub fn design_column_rule(d: &Design, path: &str, errors: Option<&StudyErrors>) -> Result<(), String> {
+    nominal_value(&mut d.clone(), path).and_then(|_| not_drawn_per_tooth(path, errors))
+}
+
+/// Whether `x` may be the value of real parameter `path` in an outside design: finite and in
+/// its physical range (as for a tolerance's values).
+pub fn design_value_rule(path: &str, x: f64) -> Result<(), String> {
+    let domain = parameter_domain(path);
+    let low_ok = x > domain.min || (x == domain.min && !domain.min_open);
+    let high_ok = x < domain.max || (x == domain.max && !domain.max_open);
+    if !x.is_finite() {
+        Err("must be finite".into())
+    } else if !(low_ok && high_ok) {
+        Err(format!("is outside the physical range {} of {path}", domain.describe()))
+    } else {
+        Ok(())
     }
 }
 

@@ -42,6 +42,7 @@
 //! [`StudyPlan::new`] draws every instance's inclusion count first and refuses a study in
 //! which one exceeds the cap (default [`poisson::cap`]`(λ·T)`, P(count > cap) ≤ 1e-12).
 
+use super::design_file::DesignTable;
 use crate::integration::InstanceInputs;
 use crate::integration::Integration;
 use crate::model::design::{real_parameter_unit, Design, PulseDesign};
@@ -76,6 +77,12 @@ pub enum PlanError {
         cap: u64,
         mean: f64,
     },
+    /// The study's resolved scenario names an outside design that was not given.
+    #[error(
+        "the study was placed by the design file {file} (FNV-1a {hash}): give it again with \
+         --design {file}"
+    )]
+    DesignFileMissing { file: String, hash: String },
     /// An instance index beyond the study.
     #[error("instance {instance} is not in the study: it has {instances} instances, numbered from 0")]
     NoInstance { instance: u64, instances: u64 },
@@ -102,6 +109,8 @@ pub struct StudyPlan {
     inclusions: Option<InclusionDraws>,
     /// The B matrix's draws of a saltelli study.
     saltelli: Option<SaltelliB>,
+    /// The outside design (`--design FILE`), whose values follow the drawn tolerances.
+    outside: Option<DesignTable>,
 }
 
 /// Where a saltelli study's B matrix draws: the `sobolB/` streams of every factor.
@@ -172,9 +181,20 @@ impl StudyPlan {
             origin: scenario.origin().to_string(),
         })?;
         let nominal = scenario.design();
+        let outside = match (&study.design_file, scenario.design_table()) {
+            (Some(key), table) if table.is_none_or(|t| &t.key != key) => {
+                return Err(PlanError::DesignFileMissing {
+                    file: key.file.clone(),
+                    hash: key.fnv1a64.clone(),
+                })
+            }
+            (_, table) => table.cloned(),
+        };
+        // A tolerance on a path the outside design gives is superseded by it.
         let tolerances = study
             .tolerances
             .iter()
+            .filter(|(path, _)| outside.as_ref().is_none_or(|t| t.column_of(path).is_none()))
             .map(|(path, spec)| Tolerance::new(study.seed, &nominal, path, spec))
             .collect::<Vec<_>>();
         let saltelli = (study.design == SamplingDesign::Saltelli).then(|| SaltelliB {
@@ -197,7 +217,17 @@ impl StudyPlan {
             instances: drawable_instances(study),
             seed: study.seed,
             design_kind: study.design,
-            columns: tolerances.iter().map(|t| t.column.clone()).collect(),
+            columns: tolerances
+                .iter()
+                .map(|t| t.column.clone())
+                .chain(outside.iter().flat_map(|t| {
+                    t.key
+                        .columns
+                        .iter()
+                        .map(|p| scalar_column(p).expect("checked: design columns are real parameters"))
+                }))
+                .collect(),
+            outside,
             tolerances,
             teeth: study
                 .errors
@@ -292,6 +322,15 @@ impl StudyPlan {
                 t.apply(&mut design, u)
             })
             .collect();
+        let mut scalars: Vec<f64> = scalars;
+        if let Some(t) = &self.outside {
+            for (path, &value) in t.key.columns.iter().zip(&t.rows[i as usize]) {
+                *design
+                    .real_parameter_mut(path)
+                    .expect("checked: design columns are set real parameters") = value;
+                scalars.push(value);
+            }
+        }
         let mut records = ToothRecords::from_design(&design);
         // The grouped factors follow the tolerances in the factor order of `sobol_factors`.
         let teeth_factor = self.tolerances.len();
