@@ -8,6 +8,7 @@
 //!   quantiles;
 //! - [`rank`]: Spearman's rank correlation, its interval, and partial rank correlations;
 //! - [`sobol`]: first-order and total Sobol indices of a Saltelli design, bootstrapped;
+//! - [`subset`]: subset simulation of rare exceedances over a batch evaluator;
 //! - [`beta`]: the regularised incomplete beta function and its inverse, on which the last two
 //!   rest.
 
@@ -18,6 +19,7 @@ pub mod rank;
 pub mod sample;
 pub mod sobol;
 pub mod student_t;
+pub mod subset;
 pub mod window;
 
 pub use sample::Summary;
