@@ -39,6 +39,11 @@
 //! `sobolB/teeth/sun/0/f_pt`, `sobolB/inclusions/count`, …) at counter j. So the A rows of
 //! a saltelli study are the first N instances of the `random` study.
 //!
+//! Every instance's uniforms form one latent vector of fixed length ([`StudyPlan::latent`],
+//! [`StudyPlan::latent_dim`]; issue 14 item 1), which [`StudyPlan::inputs_from_latent`]
+//! turns into inputs; [`StudyPlan::inputs`] is exactly that, so a sampler that moves latent
+//! vectors (subset simulation) integrates the instances a study would.
+//!
 //! [`StudyPlan::new`] draws every instance's inclusion count first and refuses a study in
 //! which one exceeds the cap (default [`poisson::cap`]`(λ·T)`, P(count > cap) ≤ 1e-12).
 
@@ -173,6 +178,22 @@ impl Source {
     }
 }
 
+impl PlanError {
+    /// The error with the instance it happened at (an inclusion cap met in
+    /// [`StudyPlan::inputs_from_latent`] is numbered 0 there).
+    fn for_instance(self, i: u64) -> PlanError {
+        match self {
+            PlanError::InclusionCap { count, cap, mean, .. } => PlanError::InclusionCap {
+                instance: i,
+                count,
+                cap,
+                mean,
+            },
+            other => other,
+        }
+    }
+}
+
 impl StudyPlan {
     /// The plan of `scenario`'s `[study]`; draws every instance's inclusion count and fails
     /// on the first above the cap.
@@ -299,7 +320,9 @@ impl StudyPlan {
         self.tolerances.iter().map(|t| (t.path.as_str(), t.distribution))
     }
 
-    /// The inputs of instance `i` (0 ≤ i < [`StudyPlan::instances`]).
+    /// The inputs of instance `i` (0 ≤ i < [`StudyPlan::instances`]): its latent uniforms
+    /// ([`StudyPlan::latent`]) through [`StudyPlan::inputs_from_latent`], and an outside
+    /// design's row i.
     pub fn inputs(&self, i: u64) -> Result<InstanceInputs, PlanError> {
         if i >= self.instances {
             return Err(PlanError::NoInstance {
@@ -307,31 +330,47 @@ impl StudyPlan {
                 instances: self.instances,
             });
         }
+        let row = self.outside.as_ref().map(|t| t.rows[i as usize].as_slice());
+        let mut inputs = self.build(&self.latent(i), row).map_err(|e| e.for_instance(i))?;
+        inputs.instance = i;
+        Ok(inputs)
+    }
+
+    /// The length d of every instance's latent vector (issue 14 item 1): one uniform per
+    /// toleranced scalar; per tooth record field of every gear (sun, ring, then planets 1 … N)
+    /// with `[study.errors]`; with `[study.inclusions]` the count and four per slot (start,
+    /// amplitude, width, rise) for as many slots as the cap.
+    pub fn latent_dim(&self) -> usize {
+        self.tolerances.len()
+            + self.teeth.as_ref().map_or(0, ToothDraws::len)
+            + self.inclusions.as_ref().map_or(0, |inc| 1 + 4 * inc.cap as usize)
+    }
+
+    /// Where the inclusion count's uniform sits in a latent vector (after the scalars and
+    /// tooth fields, before the slots); `None` without `[study.inclusions]`. A sampler that
+    /// moves latent vectors rejects a count above the cap there.
+    pub fn latent_count_index(&self) -> Option<usize> {
+        self.inclusions
+            .as_ref()
+            .map(|_| self.tolerances.len() + self.teeth.as_ref().map_or(0, ToothDraws::len))
+    }
+
+    /// Instance `i`'s own latent uniforms, in the order of [`StudyPlan::latent_dim`]: the
+    /// uniforms its inputs are drawn from (of its matrix's streams under saltelli, its
+    /// stratum's under lhs). A tooth field the errors keep and the slots past the drawn
+    /// inclusion count hold their streams' uniforms too, unused.
+    pub fn latent(&self, i: u64) -> Vec<f64> {
         let src = self.source(i);
         let b = self.saltelli.as_ref();
-        let mut design = self.nominal.clone();
-        let scalars = self
+        let mut u: Vec<f64> = self
             .tolerances
             .iter()
             .enumerate()
-            .map(|(f, t)| {
-                let u = match b.filter(|_| src.takes_b(f)) {
-                    Some(b) => b.tolerances[f].uniform(src.index, DRAW),
-                    None => self.uniform(t, src.index),
-                };
-                t.apply(&mut design, u)
+            .map(|(f, t)| match b.filter(|_| src.takes_b(f)) {
+                Some(b) => b.tolerances[f].uniform(src.index, DRAW),
+                None => self.uniform(t, src.index),
             })
             .collect();
-        let mut scalars: Vec<f64> = scalars;
-        if let Some(t) = &self.outside {
-            for (path, &value) in t.key.columns.iter().zip(&t.rows[i as usize]) {
-                *design
-                    .real_parameter_mut(path)
-                    .expect("checked: design columns are set real parameters") = value;
-                scalars.push(value);
-            }
-        }
-        let mut records = ToothRecords::from_design(&design);
         // The grouped factors follow the tolerances in the factor order of `sobol_factors`.
         let teeth_factor = self.tolerances.len();
         let inclusion_factor = teeth_factor + usize::from(self.teeth.is_some());
@@ -340,19 +379,61 @@ impl StudyPlan {
             None => self.teeth.as_ref(),
         };
         if let Some(teeth) = teeth {
-            teeth.apply(&mut records, src.index);
+            teeth.uniforms(src.index, &mut u);
         }
         let draws = match b.filter(|_| src.takes_b(inclusion_factor)) {
             Some(b) => b.inclusions.as_ref(),
             None => self.inclusions.as_ref(),
         };
-        let inclusions = match draws {
-            Some(inc) => inc.draw(src.index)?,
+        if let Some(inc) = draws {
+            inc.uniforms(src.index, &mut u);
+        }
+        u
+    }
+
+    /// The inputs at latent uniforms `u` (length [`StudyPlan::latent_dim`]), numbered 0:
+    /// bit for bit those of instance i when `u` is [`StudyPlan::latent`]`(i)` (without an
+    /// outside design's row, which is not latent). An inclusion count above the cap is an
+    /// error (a subset-simulation proposal there is rejected).
+    pub fn inputs_from_latent(&self, u: &[f64]) -> Result<InstanceInputs, PlanError> {
+        self.build(u, None)
+    }
+
+    /// The inputs at latent `u` with an outside design's `row`.
+    fn build(&self, u: &[f64], row: Option<&[f64]>) -> Result<InstanceInputs, PlanError> {
+        assert_eq!(u.len(), self.latent_dim(), "a latent vector of the plan's dimension");
+        let mut design = self.nominal.clone();
+        let (scalar_u, rest) = u.split_at(self.tolerances.len());
+        let mut scalars: Vec<f64> = self
+            .tolerances
+            .iter()
+            .zip(scalar_u)
+            .map(|(t, &u)| t.apply(&mut design, u))
+            .collect();
+        if let (Some(t), Some(row)) = (&self.outside, row) {
+            for (path, &value) in t.key.columns.iter().zip(row) {
+                *design
+                    .real_parameter_mut(path)
+                    .expect("checked: design columns are set real parameters") = value;
+                scalars.push(value);
+            }
+        }
+        let mut records = ToothRecords::from_design(&design);
+        let rest = match &self.teeth {
+            Some(teeth) => {
+                let (tooth_u, rest) = rest.split_at(teeth.len());
+                teeth.apply(&mut records, tooth_u);
+                rest
+            }
+            None => rest,
+        };
+        let inclusions = match &self.inclusions {
+            Some(inc) => inc.draw(rest)?,
             None => Vec::new(),
         };
         design.load.pulse.extend(inclusions.iter().cloned());
         Ok(InstanceInputs {
-            instance: i,
+            instance: 0,
             design,
             records,
             scalars,
@@ -439,11 +520,12 @@ enum FieldRule {
 }
 
 impl FieldRule {
-    fn apply(&self, slot: &mut f64, stream: &Stream, i: u64) {
+    /// Sets `slot` from the field's uniform `u`.
+    fn apply(&self, slot: &mut f64, u: f64) {
         match self {
             FieldRule::Keep => {}
-            FieldRule::Quantile(d) => *slot = d.quantile(stream.uniform(i, DRAW)),
-            FieldRule::Magnitude(d) => *slot = d.quantile(stream.uniform(i, DRAW)).abs(),
+            FieldRule::Quantile(d) => *slot = d.quantile(u),
+            FieldRule::Magnitude(d) => *slot = d.quantile(u).abs(),
         }
     }
 }
@@ -535,11 +617,24 @@ impl<const F: usize> GearDraws<F> {
         GearDraws { rules, streams }
     }
 
-    /// Draws instance `i`'s fields into `records`, whose fields `slots` lists in rule order.
-    fn apply<R>(&self, records: &mut [R], i: u64, slots: impl Fn(&mut R) -> [&mut f64; F]) {
-        for (record, streams) in records.iter_mut().zip(&self.streams) {
-            for ((slot, rule), stream) in slots(record).into_iter().zip(&self.rules).zip(streams) {
-                rule.apply(slot, stream, i);
+    /// Uniforms per gear: `F` per tooth.
+    fn len(&self) -> usize {
+        F * self.streams.len()
+    }
+
+    /// Instance `i`'s uniforms, tooth by tooth, field by field, appended to `out`.
+    fn uniforms(&self, i: u64, out: &mut Vec<f64>) {
+        for streams in &self.streams {
+            out.extend(streams.iter().map(|s| s.uniform(i, DRAW)));
+        }
+    }
+
+    /// Sets the fields of `records` (listed by `slots` in rule order) from their uniforms `u`
+    /// ([`GearDraws::uniforms`]'s order).
+    fn apply<R>(&self, records: &mut [R], u: &[f64], slots: impl Fn(&mut R) -> [&mut f64; F]) {
+        for (record, tooth_u) in records.iter_mut().zip(u.chunks(F)) {
+            for ((slot, rule), &u) in slots(record).into_iter().zip(&self.rules).zip(tooth_u) {
+                rule.apply(slot, u);
             }
         }
     }
@@ -579,12 +674,30 @@ impl ToothDraws {
         }
     }
 
-    /// Draws instance `i`'s tooth records over the scenario's.
-    fn apply(&self, records: &mut ToothRecords, i: u64) {
-        self.sun.apply(&mut records.sun, i, gear_slots);
-        self.ring.apply(&mut records.ring, i, gear_slots);
+    /// Uniforms of every tooth record: sun, ring, then planets 1 … N.
+    fn len(&self) -> usize {
+        self.sun.len() + self.ring.len() + self.planets.iter().map(GearDraws::len).sum::<usize>()
+    }
+
+    /// Instance `i`'s tooth uniforms, appended to `out` in [`ToothDraws::len`]'s order.
+    fn uniforms(&self, i: u64, out: &mut Vec<f64>) {
+        self.sun.uniforms(i, out);
+        self.ring.uniforms(i, out);
+        for p in &self.planets {
+            p.uniforms(i, out);
+        }
+    }
+
+    /// Sets the tooth records over the scenario's from their uniforms `u`.
+    fn apply(&self, records: &mut ToothRecords, u: &[f64]) {
+        let (sun, rest) = u.split_at(self.sun.len());
+        let (ring, mut rest) = rest.split_at(self.ring.len());
+        self.sun.apply(&mut records.sun, sun, gear_slots);
+        self.ring.apply(&mut records.ring, ring, gear_slots);
         for (draws, teeth) in self.planets.iter().zip(&mut records.planets) {
-            draws.apply(teeth, i, planet_slots);
+            let (mine, others) = rest.split_at(draws.len());
+            draws.apply(teeth, mine, planet_slots);
+            rest = others;
         }
     }
 }
@@ -608,9 +721,9 @@ fn planet_slots(r: &mut PlanetToothRecord) -> [&mut f64; 5] {
 /// The seam's hard inclusions: a Poisson process over `[t_from, t_to)`.
 #[derive(Debug, Clone)]
 struct InclusionDraws {
-    seed: u64,
-    /// The path prefix of its streams (empty, or `sobolB/`).
-    prefix: String,
+    /// The streams `<prefix>inclusions/<k>/<field>` of slots k < cap, fields
+    /// [`INCLUSION_FIELDS`].
+    slots: Vec<[Stream; 4]>,
     t_from: f64,
     t_to: f64,
     /// λ·T, the mean count.
@@ -630,13 +743,15 @@ impl InclusionDraws {
             spec.distribution(None)
                 .expect("validated: [study.inclusions] distributions")
         };
+        let cap = inc.cap.unwrap_or_else(|| poisson::cap(mean));
         InclusionDraws {
-            seed: study.seed,
-            prefix: prefix.to_string(),
+            slots: (0..cap)
+                .map(|k| INCLUSION_FIELDS.map(|f| Stream::new(study.seed, &format!("{prefix}inclusions/{k}/{f}"))))
+                .collect(),
             t_from: study.t_from,
             t_to: study.t_to,
             mean,
-            cap: inc.cap.unwrap_or_else(|| poisson::cap(mean)),
+            cap,
             count: Stream::new(study.seed, &format!("{prefix}inclusions/count")),
             amplitude: dist(&inc.amplitude),
             width: dist(&inc.width),
@@ -658,27 +773,50 @@ impl InclusionDraws {
         Ok(count)
     }
 
-    /// Instance `i`'s inclusions, sorted by start time.
-    fn draw(&self, i: u64) -> Result<Vec<PulseDesign>, PlanError> {
-        let mut pulses: Vec<PulseDesign> = (0..self.count(i)?).map(|k| self.inclusion(i, k)).collect();
+    /// Instance `i`'s uniforms: the count's, then every slot's fields, appended to `out`.
+    fn uniforms(&self, i: u64, out: &mut Vec<f64>) {
+        out.push(self.count.uniform(i, DRAW));
+        for slot in &self.slots {
+            out.extend(slot.iter().map(|s| s.uniform(i, DRAW)));
+        }
+    }
+
+    /// The inclusions at uniforms `u` ([`InclusionDraws::uniforms`]'s order), sorted by
+    /// start time; a count above the cap is an error (numbered instance 0).
+    fn draw(&self, u: &[f64]) -> Result<Vec<PulseDesign>, PlanError> {
+        let count = poisson::count(self.mean, u[0]);
+        if count > self.cap {
+            return Err(PlanError::InclusionCap {
+                instance: 0,
+                count,
+                cap: self.cap,
+                mean: self.mean,
+            });
+        }
+        let mut pulses: Vec<PulseDesign> = u[1..]
+            .chunks(4)
+            .take(count as usize)
+            .map(|s| self.inclusion(s))
+            .collect();
         pulses.sort_by(|a, b| a.t.total_cmp(&b.t));
         Ok(pulses)
     }
 
-    /// Inclusion `k` of instance `i`.
-    fn inclusion(&self, i: u64, k: u64) -> PulseDesign {
-        let u =
-            |field: &str| Stream::new(self.seed, &format!("{}inclusions/{k}/{field}", self.prefix)).uniform(i, DRAW);
-        let start = self.t_from + u("t") * (self.t_to - self.t_from);
-        let w = self.width.quantile(u("w"));
+    /// The inclusion of a slot's uniforms (start, amplitude, width, rise).
+    fn inclusion(&self, u: &[f64]) -> PulseDesign {
+        let start = self.t_from + u[0] * (self.t_to - self.t_from);
+        let w = self.width.quantile(u[2]);
         PulseDesign {
             t: start.min(largest_below(self.t_to)),
             w,
-            a: self.amplitude.quantile(u("a")),
-            tau: self.tau.quantile(u("tau")) * w,
+            a: self.amplitude.quantile(u[1]),
+            tau: self.tau.quantile(u[3]) * w,
         }
     }
 }
+
+/// The stream path fields of an inclusion slot, in latent order.
+const INCLUSION_FIELDS: [&str; 4] = ["t", "a", "w", "tau"];
 
 /// The largest f64 below `x` (> 0): keeps a start time that rounds up to `t_to` inside
 /// `[t_from, t_to)`.
