@@ -6,8 +6,8 @@ use super::warn;
 use crate::backends::Backend;
 use crate::output::text::{damage_report, window_report};
 use crate::run::{replay_instance, run_scenario, RunReport};
+use crate::scenario::design_file::DesignTable;
 use crate::scenario::Scenario;
-use crate::study::design_file::DesignTable;
 use crate::study::execute::study_scenario;
 use std::path::Path;
 

@@ -7,7 +7,7 @@
 use super::progress::instances_bar;
 use crate::backends::Backend;
 use crate::output::parquet::write_table;
-use crate::study::design_file::DesignTable;
+use crate::scenario::design_file::DesignTable;
 use crate::study::directory::{StudyDir, Summaries};
 use crate::study::execute::{run, study_scenario, StopReport, StudyOptions};
 use crate::study::paired::compare_studies;

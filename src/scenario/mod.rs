@@ -15,6 +15,7 @@
 //! `scenarios/`.
 
 mod derived;
+pub mod design_file;
 pub mod excerpt;
 pub mod fatigue;
 mod issues;
@@ -23,6 +24,7 @@ pub mod study;
 mod study_rules;
 mod values;
 
+use design_file::DesignTable;
 pub use issues::{Issue, Issues};
 pub use relations::{recorded_rows, GRID_TOLERANCE_STEPS, MAX_RECORDED_ROWS, MAX_STEPS};
 pub use study_rules::{design_column_rule, design_value_rule, MAX_INCLUSIONS, MAX_INCLUSION_MEAN, MAX_INSTANCES};
@@ -82,7 +84,7 @@ pub struct Scenario {
     origin: String,
     /// The outside design attached by [`Scenario::with_design_table`] (its key is in the
     /// study section).
-    design_table: Option<std::sync::Arc<crate::study::design_file::DesignTable>>,
+    design_table: Option<std::sync::Arc<DesignTable>>,
 }
 
 /// Why a scenario could not be read. Every message names the scenario's path (or the origin
@@ -184,7 +186,7 @@ impl Scenario {
     /// The same scenario with the outside design `table` attached: the study's instance
     /// count becomes the table's rows and its `design_file` the table's key (issue 13 item
     /// 3). An error without a `[study]`.
-    pub fn with_design_table(&self, table: crate::study::design_file::DesignTable) -> Result<Scenario, ScenarioError> {
+    pub fn with_design_table(&self, table: DesignTable) -> Result<Scenario, ScenarioError> {
         let mut file = self.file();
         let Some(study) = file.study.as_mut() else {
             let mut issues = Issues::default();
@@ -206,7 +208,7 @@ impl Scenario {
     }
 
     /// The outside design attached by [`Scenario::with_design_table`].
-    pub fn design_table(&self) -> Option<&crate::study::design_file::DesignTable> {
+    pub fn design_table(&self) -> Option<&DesignTable> {
         self.design_table.as_deref()
     }
 

@@ -1,7 +1,6 @@
 //! Monte Carlo studies: per-instance inputs, integration, rows, summaries.
 
 pub mod compare;
-pub mod design_file;
 pub mod directory;
 pub mod engine;
 pub mod execute;

@@ -47,13 +47,13 @@
 //! [`StudyPlan::new`] draws every instance's inclusion count first and refuses a study in
 //! which one exceeds the cap (default [`poisson::cap`]`(λ·T)`, P(count > cap) ≤ 1e-12).
 
-use super::design_file::DesignTable;
 use crate::integration::InstanceInputs;
 use crate::integration::Integration;
 use crate::model::design::{real_parameter_unit, Design, PulseDesign};
 use crate::model::teeth::{PlanetToothRecord, ToothRecord, ToothRecords};
 use crate::sampling::lhs::latin_uniform;
 use crate::sampling::{poisson, Distribution, Stream};
+use crate::scenario::design_file::DesignTable;
 use crate::scenario::study::{DistSpec, SamplingDesign, StudyErrors, StudyInclusions, StudySection};
 use crate::scenario::{validate_instance, RunSection, Scenario};
 
