@@ -77,8 +77,13 @@ enum Command {
         #[arg(long, value_parser = parse_threads)]
         threads: Option<usize>,
         /// Run only the instances i with i mod N = K, into part-K-of-N.parquet.
+        /// `auto`: K from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX, N from --shards or
+        /// DRUMDRIVE_SHARDS.
         #[arg(long, value_name = "K/N", value_parser = parse_shard)]
-        shard: Option<Shard>,
+        shard: Option<ShardArg>,
+        /// With --shard auto: the number of shards N (the task index is K).
+        #[arg(long, value_name = "N", requires = "shard")]
+        shards: Option<u64>,
         /// Instances per chunk (one backend batch), 1 to 65536; default 256 on the CPU, the
         /// device's largest on the GPU.
         #[arg(long, value_parser = parse_chunk)]
@@ -165,12 +170,13 @@ pub fn main() -> ExitCode {
             design,
             threads,
             shard,
+            shards,
             chunk,
             force,
             backend,
         } => backend.backend().map_err(anyhow::Error::from).and_then(|b| {
             let opts = StudyOptions {
-                shard: shard.unwrap_or(Shard::ALL),
+                shard: resolve_shard(shard, shards)?,
                 threads,
                 chunk,
                 force,
@@ -228,8 +234,33 @@ fn usage_error(command: &Command) -> Option<String> {
     }
 }
 
-fn parse_shard(text: &str) -> Result<Shard, String> {
-    Shard::parse(text)
+/// `--shard K/N`, or `--shard auto` (the scheduler's array task).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ShardArg {
+    Fixed(Shard),
+    Auto,
+}
+
+fn parse_shard(text: &str) -> Result<ShardArg, String> {
+    match text {
+        "auto" => Ok(ShardArg::Auto),
+        _ => Shard::parse(text).map(ShardArg::Fixed),
+    }
+}
+
+/// The shard `--shard` and `--shards` name (`--shards` only with `--shard auto`).
+fn resolve_shard(shard: Option<ShardArg>, shards: Option<u64>) -> anyhow::Result<Shard> {
+    match (shard, shards) {
+        (None, _) => Ok(Shard::ALL),
+        (Some(ShardArg::Fixed(s)), None) => Ok(s),
+        (Some(ShardArg::Fixed(s)), Some(n)) => {
+            anyhow::bail!(
+                "--shards {n} is read with --shard auto only; --shard {} names its N",
+                s.text()
+            )
+        }
+        (Some(ShardArg::Auto), n) => Shard::from_scheduler(n, &|v| std::env::var(v).ok()).map_err(anyhow::Error::msg),
+    }
 }
 
 /// The error and its causes, each cause once (some messages already quote their cause).
