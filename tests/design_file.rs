@@ -5,15 +5,14 @@
 
 mod common;
 
-use common::{drumdrive, drumdrive_ok};
+use common::{column_text, drumdrive, drumdrive_ok, early_pulse_paper_case};
 use drumdrive::output::parquet::{read_table, write_table, Column, ReadTable, Table};
 use std::path::{Path, PathBuf};
 
 /// The loaded paper case with a 20 ms window, tolerances on M0 (superseded by the designs
 /// below) and on k_sp (still drawn), grade-7 tooth errors; `design` as given.
 fn scenario(dir: &Path, design: &str) -> String {
-    let mut text = std::fs::read_to_string("scenarios/paper-dynamic-loaded.toml").unwrap();
-    text = text.replace("t = 1.0 ", "t = 0.03 ").replace("w = 0.1 ", "w = 0.005 ");
+    let mut text = early_pulse_paper_case();
     text.push_str(&format!(
         r#"
 [study]
@@ -72,24 +71,6 @@ fn run(sc: &str, out: &Path, extra: &[&str]) {
     drumdrive_ok(&args);
 }
 
-/// Column `name` of `t` as text (floats as bits).
-fn text(t: &ReadTable, name: &str) -> String {
-    let bits = |v: &Option<f64>| v.map_or("null".into(), |x| format!("{:x}", x.to_bits()));
-    if let Ok(v) = t.opt_f64_column(name) {
-        return v.iter().map(bits).collect::<Vec<String>>().join(",");
-    }
-    if let Ok(v) = t.opt_i64_column(name) {
-        return format!("{v:?}");
-    }
-    if let Ok(v) = t.opt_utf8_column(name) {
-        return format!("{v:?}");
-    }
-    if let Ok(v) = t.bool_column(name) {
-        return format!("{v:?}");
-    }
-    format!("{:?}", t.list_f64_column(name).unwrap())
-}
-
 fn rows(out: &Path) -> ReadTable {
     read_table(&out.join("instances/part-0-of-1.parquet")).unwrap()
 }
@@ -108,17 +89,17 @@ fn the_design_places_its_columns_and_the_rest_is_drawn_as_under_random() {
     assert_eq!(t.f64_column("in_motor_u_v").unwrap(), U.to_vec());
     // k_sp and the tooth errors are the random study's, instance for instance.
     for c in ["in_planetary_k_sp_n_m", "in_err_sun_f_pt"] {
-        assert_eq!(text(&t, c), text(&r, c), "{c}");
+        assert_eq!(column_text(&t, c), column_text(&r, c), "{c}");
     }
     // The placed values are what was integrated: the results differ from those of the
     // random study, whose M0 and U were drawn.
-    assert_ne!(text(&t, "peak_sp_force_n"), text(&r, "peak_sp_force_n"));
+    assert_ne!(column_text(&t, "peak_sp_force_n"), column_text(&r, "peak_sp_force_n"));
     // The CSV of the same design, shuffled with an instance column: the same rows.
     let csv = dir.path().join("csv");
     run(&sc, &csv, &["--design", csv_design(dir.path()).to_str().unwrap()]);
     let c = rows(&csv);
     for name in t.column_names() {
-        assert_eq!(text(&t, name), text(&c, name), "{name}");
+        assert_eq!(column_text(&t, name), column_text(&c, name), "{name}");
     }
     // The file's hash enters the study id: another value, another study.
     let id = |out: &Path| rows(out).metadata()["drumdrive.study_id"].clone();
@@ -150,7 +131,7 @@ fn a_sharded_design_study_summarizes_to_the_unsharded_one() {
         );
     }
     drumdrive_ok(&["summarize", split.to_str().unwrap()]);
-    let t = |p: PathBuf| text(&read_table(&p).unwrap(), "mean");
+    let t = |p: PathBuf| column_text(&read_table(&p).unwrap(), "mean");
     assert_eq!(t(split.join("summary.parquet")), t(whole.join("summary.parquet")));
 }
 
@@ -247,12 +228,13 @@ fn a_design_instance_replays_with_its_file() {
     ];
     drumdrive_ok(&[&args[..], &[file.to_str().unwrap()]].concat());
     let (study, replay) = (rows(&out), read_table(&one.join("run_stats.parquet")).unwrap());
+    assert_eq!(replay.column_names(), study.column_names());
     for name in study.column_names() {
-        let whole = text(&study, name);
-        let cell = |s: &str| s.split(',').nth(3).map(str::to_string);
-        if let (Ok(_), Some(want)) = (study.opt_f64_column(name), cell(&whole)) {
-            assert_eq!(Some(text(&replay, name)), Some(want), "{name}");
-        }
+        assert_eq!(
+            column_text(&replay, name),
+            [column_text(&study, name)[3].clone()],
+            "{name}"
+        );
     }
     assert_eq!(replay.f64_column("in_load_m0_nm").unwrap(), vec![M0[3]]);
 }

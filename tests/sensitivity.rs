@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::drumdrive_ok;
+use common::{drumdrive_ok, early_pulse_paper_case, file_text};
 use drumdrive::output::parquet::read_table;
 use std::path::Path;
 
@@ -155,8 +155,7 @@ fn prcc_is_null_with_too_few_instances_for_the_inputs() {
 /// `design`, `instances` instances (base samples under saltelli), the tolerances `tolerances`
 /// (TOML lines) and, with `teeth`, grade-7 tooth errors. Returns the scenario path.
 fn paper_study(dir: &Path, design: &str, instances: u32, tolerances: &str, teeth: bool) -> String {
-    let mut text = std::fs::read_to_string("scenarios/paper-dynamic-loaded.toml").unwrap();
-    text = text.replace("t = 1.0 ", "t = 0.03 ").replace("w = 0.1 ", "w = 0.005 ");
+    let mut text = early_pulse_paper_case();
     text.push_str(&format!(
         "\n[study]\ninstances = {instances}\nseed = 11\ndesign = \"{design}\"\nt_from = 0.02\nt_to = 0.04\n\
          max_compression_m = 1e-3\n\n[[study.threshold]]\nstatistic = \"peak_sp_force_n\"\nop = \">\"\nvalue = 1.2e5\n"
@@ -170,40 +169,6 @@ fn paper_study(dir: &Path, design: &str, instances: u32, tolerances: &str, teeth
     let path = dir.join(format!("{design}.toml"));
     std::fs::write(&path, text).unwrap();
     path.to_str().unwrap().to_string()
-}
-
-/// Every column of a table as text, floats as bits (nulls as "null"), by name.
-fn columns_as_text(path: &Path, skip: &[&str], keep_row: impl Fn(usize) -> bool) -> Vec<(String, Vec<String>)> {
-    let t = read_table(path).unwrap();
-    t.column_names()
-        .iter()
-        .filter(|n| !skip.contains(n))
-        .map(|n| {
-            let cells: Vec<String> = match t.opt_f64_column(n) {
-                Ok(v) => v
-                    .iter()
-                    .map(|x| x.map_or("null".into(), |x| format!("{:x}", x.to_bits())))
-                    .collect(),
-                Err(_) => match t.opt_utf8_column(n) {
-                    Ok(v) => v.into_iter().map(|x| x.unwrap_or_else(|| "null".into())).collect(),
-                    Err(_) => match t.opt_i64_column(n) {
-                        Ok(v) => v.iter().map(|x| format!("{x:?}")).collect(),
-                        Err(_) => match t.bool_column(n) {
-                            Ok(v) => v.iter().map(|x| x.to_string()).collect(),
-                            Err(_) => t.list_f64_column(n).unwrap().iter().map(|l| format!("{l:?}")).collect(),
-                        },
-                    },
-                },
-            };
-            let kept = cells
-                .into_iter()
-                .enumerate()
-                .filter(|(r, _)| keep_row(*r))
-                .map(|(_, c)| c)
-                .collect();
-            (n.to_string(), kept)
-        })
-        .collect()
 }
 
 #[test]
@@ -232,8 +197,8 @@ fn saltelli_a_rows_are_the_random_study_and_carry_the_summary() {
         .zip(&matrix)
         .all(|((i, j), m)| *i == 5 * j + m && *m < 5));
     // The A rows are the random study's instances 0…5, input for input and result for result.
-    let a_rows = columns_as_text(&part, &["instance", "sobol_base", "sobol_matrix"], |r| matrix[r] == 0);
-    let random_rows = columns_as_text(&random.join("instances/part-0-of-1.parquet"), &["instance"], |_| true);
+    let a_rows = file_text(&part, &["instance", "sobol_base", "sobol_matrix"], |r| matrix[r] == 0);
+    let random_rows = file_text(&random.join("instances/part-0-of-1.parquet"), &["instance"], |_| true);
     assert_eq!(a_rows, random_rows);
     // A_B^(load.m0) rows take M0 from B and the rest from A.
     let m0 = rows.opt_f64_column("in_load_m0_nm").unwrap();
@@ -247,8 +212,8 @@ fn saltelli_a_rows_are_the_random_study_and_carry_the_summary() {
     // Summary and exceedance are those of the A rows: the random study's, bit for bit.
     for f in ["summary.parquet", "exceedance.parquet"] {
         assert_eq!(
-            columns_as_text(&saltelli.join(f), &[], |_| true),
-            columns_as_text(&random.join(f), &[], |_| true),
+            file_text(&saltelli.join(f), &[], |_| true),
+            file_text(&random.join(f), &[], |_| true),
             "{f}"
         );
     }
@@ -332,8 +297,8 @@ fn a_sharded_saltelli_study_summarizes_to_the_unsharded_bits() {
     drumdrive_ok(&["summarize", sharded.to_str().unwrap()]);
     for f in ["summary.parquet", "exceedance.parquet", "sensitivity.parquet"] {
         assert_eq!(
-            columns_as_text(&sharded.join(f), &[], |_| true),
-            columns_as_text(&whole.join(f), &[], |_| true),
+            file_text(&sharded.join(f), &[], |_| true),
+            file_text(&whole.join(f), &[], |_| true),
             "{f}"
         );
     }

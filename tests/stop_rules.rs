@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{drumdrive, drumdrive_ok};
+use common::{drumdrive, drumdrive_ok, early_pulse_paper_case, file_text};
 use drumdrive::output::parquet::read_table;
 use std::path::{Path, PathBuf};
 
@@ -12,8 +12,7 @@ use std::path::{Path, PathBuf};
 /// by 10 %, the threshold `peak_sp_force_n > 1.05e5` (p ≈ 0.15), and `tail` appended
 /// (`[study.stop]` and whatever else).
 fn scenario(dir: &Path, name: &str, instances: u64, tail: &str) -> String {
-    let mut text = std::fs::read_to_string("scenarios/paper-dynamic-loaded.toml").unwrap();
-    text = text.replace("t = 1.0 ", "t = 0.03 ").replace("w = 0.1 ", "w = 0.005 ");
+    let mut text = early_pulse_paper_case();
     text.push_str(&format!(
         r#"
 [study]
@@ -44,34 +43,6 @@ rel_half_width = 0.5
 max_instances = 400
 round = 16
 ";
-
-/// Every column of a file as text (floats as bits), by name; `skip` left out.
-fn cells(path: &Path, skip: &[&str]) -> Vec<(String, Vec<String>)> {
-    let t = read_table(path).unwrap();
-    t.column_names()
-        .iter()
-        .filter(|n| !skip.contains(n))
-        .map(|n| {
-            let v: Vec<String> = match t.opt_f64_column(n) {
-                Ok(v) => v
-                    .iter()
-                    .map(|x| x.map_or("null".into(), |x| format!("{:x}", x.to_bits())))
-                    .collect(),
-                Err(_) => match t.opt_i64_column(n) {
-                    Ok(v) => v.iter().map(|x| format!("{x:?}")).collect(),
-                    Err(_) => match t.opt_utf8_column(n) {
-                        Ok(v) => v.into_iter().map(|x| format!("{x:?}")).collect(),
-                        Err(_) => match t.bool_column(n) {
-                            Ok(v) => v.iter().map(|x| x.to_string()).collect(),
-                            Err(_) => t.list_f64_column(n).unwrap().iter().map(|l| format!("{l:?}")).collect(),
-                        },
-                    },
-                },
-            };
-            (n.to_string(), v)
-        })
-        .collect()
-}
 
 fn study(sc: &str, out: &Path, extra: &[&str]) -> String {
     let mut args = vec!["study", sc, "--out", out.to_str().unwrap()];
@@ -110,14 +81,21 @@ fn a_stopped_study_is_the_fixed_study_of_the_count_it_reached() {
     // The fixed study of that count: the same rows and the same summaries.
     let fixed = dir.path().join("fixed");
     study(&scenario(dir.path(), "fixed", reached as u64, ""), &fixed, &[]);
-    assert_eq!(cells(&part(&stopped), &[]), cells(&part(&fixed), &[]));
+    assert_eq!(
+        file_text(&part(&stopped), &[], |_| true),
+        file_text(&part(&fixed), &[], |_| true)
+    );
     for f in [
         "summary.parquet",
         "exceedance.parquet",
         "categories.parquet",
         "sensitivity.parquet",
     ] {
-        assert_eq!(cells(&stopped.join(f), &[]), cells(&fixed.join(f), &[]), "{f}");
+        assert_eq!(
+            file_text(&stopped.join(f), &[], |_| true),
+            file_text(&fixed.join(f), &[], |_| true),
+            "{f}"
+        );
     }
     // The files record the count reached; the ids differ (the scenario has [study.stop]).
     let meta = |p: &Path| read_table(p).unwrap().metadata().clone();
@@ -125,9 +103,9 @@ fn a_stopped_study_is_the_fixed_study_of_the_count_it_reached() {
     assert_eq!(m_stopped["drumdrive.instances"], reached.to_string());
     assert_ne!(m_stopped["drumdrive.study_id"], m_fixed["drumdrive.study_id"]);
     // summarize accepts the stopped study as complete and writes the same summary.
-    let before = cells(&stopped.join("summary.parquet"), &[]);
+    let before = file_text(&stopped.join("summary.parquet"), &[], |_| true);
     drumdrive_ok(&["summarize", stopped.to_str().unwrap()]);
-    assert_eq!(cells(&stopped.join("summary.parquet"), &[]), before);
+    assert_eq!(file_text(&stopped.join("summary.parquet"), &[], |_| true), before);
     assert!(stopped.join("stop.parquet").is_file(), "summarize keeps the rounds");
 }
 

@@ -46,8 +46,7 @@ value = 0.5
 
 /// The loaded paper scenario with `study` appended and `edits` applied, written to `dir`.
 fn scenario(dir: &Path, study: &str, edits: &[(&str, &str)]) -> String {
-    let mut text = std::fs::read_to_string("scenarios/paper-dynamic-loaded.toml").unwrap();
-    text = text.replace("t = 1.0 ", "t = 0.03 ").replace("w = 0.1 ", "w = 0.005 ");
+    let mut text = common::early_pulse_paper_case();
     text.push_str(study);
     for (from, to) in edits {
         assert!(text.contains(from), "no {from:?} in the scenario");

@@ -501,6 +501,8 @@ pub fn evaluate_on<T: Real>(
 }
 
 /// The teeth of pair 0 in cycle `cycle`: `(cycle + offset) mod z` of each gear (MODEL.md §3).
+/// The WGSL twin (`pair_terms` in shaders/model/mesh.wgsl) takes each pair's remainder
+/// itself; the indices are the same.
 #[inline(always)]
 fn first_teeth<T>(pos: &MeshPosition<T>, cycle: i64, z1: usize, z2: usize) -> (usize, usize) {
     (

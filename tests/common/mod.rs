@@ -125,3 +125,58 @@ pub fn assert_rel(got: f64, want: f64, tol: f64, what: &str) {
         "{what}: got {got:e}, want {want:e}, rel. error {err:e} > {tol:e}"
     );
 }
+
+/// `scenarios/paper-dynamic-loaded.toml` with its pulse moved to 30–35 ms, so that a study
+/// window of 20–40 ms holds it: the short drivetrain case of the study tests (append a
+/// `[study]`).
+pub fn early_pulse_paper_case() -> String {
+    std::fs::read_to_string("scenarios/paper-dynamic-loaded.toml")
+        .unwrap()
+        .replace("t = 1.0 ", "t = 0.03 ")
+        .replace("w = 0.1 ", "w = 0.005 ")
+}
+
+/// Column `name` of `t` cell by cell as exact text: floats as their bits, nulls as `null`.
+pub fn column_text(t: &drumdrive::output::parquet::ReadTable, name: &str) -> Vec<String> {
+    let bits = |v: &Option<f64>| v.map_or("null".into(), |x| format!("{:016x}", x.to_bits()));
+    if let Ok(v) = t.opt_f64_column(name) {
+        return v.iter().map(bits).collect();
+    }
+    if let Ok(v) = t.opt_i64_column(name) {
+        return v.iter().map(|x| format!("{x:?}")).collect();
+    }
+    if let Ok(v) = t.opt_utf8_column(name) {
+        return v.into_iter().map(|x| format!("{x:?}")).collect();
+    }
+    if let Ok(v) = t.bool_column(name) {
+        return v.iter().map(|x| x.to_string()).collect();
+    }
+    let lists = t.list_f64_column(name).unwrap();
+    lists
+        .iter()
+        .map(|l| {
+            l.iter()
+                .map(|x| format!("{:016x}", x.to_bits()))
+                .collect::<Vec<_>>()
+                .join(",")
+        })
+        .collect()
+}
+
+/// Every column of the Parquet file at `path` but `skip`, by name, as [`column_text`], with
+/// only the rows `keep_row` takes.
+pub fn file_text(
+    path: &std::path::Path,
+    skip: &[&str],
+    keep_row: impl Fn(usize) -> bool,
+) -> Vec<(String, Vec<String>)> {
+    let t = drumdrive::output::parquet::read_table(path).unwrap();
+    t.column_names()
+        .iter()
+        .filter(|n| !skip.contains(n))
+        .map(|n| {
+            let cells = column_text(&t, n).into_iter().enumerate().filter(|(r, _)| keep_row(*r));
+            (n.to_string(), cells.map(|(_, c)| c).collect())
+        })
+        .collect()
+}
