@@ -403,7 +403,10 @@ pub fn evaluate<T: Real>(
 /// left. Natural, the branch is found from the state first: a state that has left no held
 /// branch gives the same bits either way.
 // Inlined into its callers: returned through memory, its result was read back in wider
-// loads than it was stored with, and every mesh waited on the failed store forward.
+// loads than it was stored with (`perf annotate`: 24 % of `rhs::evaluate` on two loads after
+// the call); inlined, `drumdrive study` on the 5 µs seam study (64 instances, 1 thread) took
+// 6.45 s instead of 7.69 s, both builds side by side (2026-12-18, AMD EPYC guest;
+// benches/RESULTS-cpu.md).
 #[inline(always)]
 pub fn evaluate_on<T: Real>(
     law: &MeshLaw<T>,
@@ -429,8 +432,7 @@ pub fn evaluate_on<T: Real>(
     };
     let frac = pos.small - T::of(cycle.wrapping_sub(pos.phi_int) as f64);
     let mid = T::of(0.5) * (lo + hi);
-    // Everything is gathered in locals and the result built at the end: updating the bit
-    // fields of a struct in memory made every mesh wait on a failed store-to-load forward.
+    // Everything is gathered in locals and the result built once at the end.
     let mut sides = match hold {
         Hold::Held(b) => b.sides,
         Hold::Natural => [side::FREE; MAX_PAIRS],
