@@ -111,6 +111,7 @@ fn options(shard: Shard) -> StudyOptions {
         threads: Some(1),
         chunk: None,
         force: false,
+        resume: false,
     }
 }
 
@@ -176,13 +177,13 @@ fn a_sharded_canned_study_summarizes_like_the_whole() {
 #[test]
 fn validate_compares_any_two_backends() {
     let plan = StudyPlan::new(&scenario(6)).unwrap();
-    let same = compare_backends(&plan, 6, &Canned, &Canned).unwrap();
+    let same = compare_backends(&plan, 6, &Canned, &Canned, &mut |_| {}).unwrap();
     assert!(same.passed(), "a backend agrees with itself");
     assert!(same
         .lines
         .iter()
         .any(|l| l.statistic == "peak_sp_force_n" && l.compared == 5));
     // The canned numbers are not the drivetrain's: the CPU reference disagrees with them.
-    let other = compare_backends(&plan, 6, &CpuBackend, &Canned).unwrap();
+    let other = compare_backends(&plan, 6, &CpuBackend, &Canned, &mut |_| {}).unwrap();
     assert!(!other.passed());
 }

@@ -49,6 +49,9 @@ enum Command {
         /// With --study-instance: the outside design the study was placed by.
         #[arg(long, value_name = "FILE", requires = "study_instance", conflicts_with = "instances")]
         design: Option<PathBuf>,
+        /// No progress and no report: only warnings and errors (on stderr).
+        #[arg(long)]
+        quiet: bool,
         #[command(flatten)]
         backend: BackendOptions,
     },
@@ -91,6 +94,17 @@ enum Command {
         /// Replace this shard's existing part file.
         #[arg(long)]
         force: bool,
+        /// For a scheduler's re-run task: exit 0 without integrating when this shard's files
+        /// are complete for this study; remove what dead tasks left; redo an incomplete shard.
+        #[arg(long, conflicts_with = "force")]
+        resume: bool,
+        /// Check everything, print the instance-steps this shard would integrate and the time
+        /// at a rate measured on a short probe here, and write nothing.
+        #[arg(long, conflicts_with_all = ["resume", "force"])]
+        dry_run: bool,
+        /// No progress and no summary: only warnings and errors (on stderr).
+        #[arg(long)]
+        quiet: bool,
         #[command(flatten)]
         backend: BackendOptions,
     },
@@ -132,6 +146,9 @@ enum Command {
         /// Also write the table as Parquet.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// No progress and no report: only the exit code, warnings and errors.
+        #[arg(long)]
+        quiet: bool,
     },
     /// List the GPU adapters wgpu finds.
     Adapters,
@@ -154,13 +171,21 @@ pub fn main() -> ExitCode {
             study_instance,
             instances,
             design,
+            quiet,
             backend,
         } => backend
             .backend()
             .map_err(anyhow::Error::from)
             .and_then(|b| match study_instance {
-                None => run::run(&scenario, &out, force, b.as_ref()),
-                Some(k) => run::run_study_instance(&scenario, &out, force, k, instances, design.as_deref(), b.as_ref()),
+                None => run::run(&scenario, &out, force, quiet, b.as_ref()),
+                Some(k) => {
+                    let replay = run::Replay {
+                        instance: k,
+                        instances,
+                        design: design.as_deref(),
+                    };
+                    run::run_study_instance(&scenario, &out, force, quiet, &replay, b.as_ref())
+                }
             }),
         Command::Modes { scenario } => modes::modes(&scenario),
         Command::Study {
@@ -173,6 +198,9 @@ pub fn main() -> ExitCode {
             shards,
             chunk,
             force,
+            resume,
+            dry_run,
+            quiet,
             backend,
         } => backend.backend().map_err(anyhow::Error::from).and_then(|b| {
             let opts = StudyOptions {
@@ -180,8 +208,17 @@ pub fn main() -> ExitCode {
                 threads,
                 chunk,
                 force,
+                resume,
             };
-            study::study(&scenario, &out, instances, design.as_deref(), &opts, b.as_ref())
+            let input = study::StudyInput {
+                scenario: &scenario,
+                instances,
+                design: design.as_deref(),
+            };
+            match dry_run {
+                true => study::dry_run(&input, &out, &opts, b.as_ref()),
+                false => study::study(&input, &out, &opts, quiet, b.as_ref()),
+            }
         }),
         Command::Summarize { dir, allow_mixed } => study::summarize(&dir, allow_mixed),
         Command::Compare { a, b, out } => study::compare(&a, &b, &out),
@@ -191,6 +228,7 @@ pub fn main() -> ExitCode {
             precision,
             adapter,
             out,
+            quiet,
         } => {
             return validate::validate(
                 &scenario,
@@ -198,6 +236,7 @@ pub fn main() -> ExitCode {
                 precision.map(PrecisionArg::precision),
                 adapter.as_deref(),
                 out.as_deref(),
+                quiet,
             )
         }
         Command::Adapters => return adapters::adapters(),

@@ -1,34 +1,239 @@
-//! Progress bars on standard error (hidden when it is not a terminal).
+//! Progress on standard error: a bar on a terminal; elsewhere (a batch system's log, a pipe)
+//! one plain line every [`LINE_PERIOD`] and one at the end; nothing with `--quiet`.
 
 use indicatif::{ProgressBar, ProgressStyle};
-use std::time::Instant;
+use std::io::{IsTerminal, Write};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{channel, RecvTimeoutError, Sender};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
 
-/// A bar over `total` integration steps.
-pub fn steps_bar(total: u64) -> ProgressBar {
-    let bar = ProgressBar::new(total);
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps ({per_sec}, eta {eta})")
-            .expect("valid template"),
-    );
-    bar
+/// Time between two plain progress lines: a Slurm or Kubernetes log shows a task is alive and
+/// how far it is without filling up.
+pub const LINE_PERIOD: Duration = Duration::from_secs(10);
+
+/// What is counted: `instances` of a study, `steps` of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Work {
+    /// `study shard 3/8`, `run`, `validate`: the line's first words.
+    pub label: &'static str,
+    /// `instances` or `steps`.
+    pub unit: &'static str,
+    /// Units to do.
+    pub total: u64,
+    /// Integration steps per unit (1 for steps): the rate is in instance-steps/s.
+    pub steps_per_unit: u64,
 }
 
-/// A bar over instances that also shows instance-steps per second.
-pub fn instances_bar(total: u64, steps_per_instance: u64) -> ProgressBar {
-    let bar = ProgressBar::new(total);
-    let start = Instant::now();
-    bar.set_style(
-        ProgressStyle::with_template("[{elapsed_precise}] {bar:40} {pos}/{len} instances, {msg}, eta {eta}")
-            .expect("valid template"),
+/// Where progress goes.
+pub enum Progress {
+    Bar(ProgressBar),
+    Lines(Lines),
+    Quiet,
+}
+
+impl Progress {
+    /// A bar when stderr is a terminal, plain lines otherwise, nothing when `quiet`; `shard`
+    /// names the shard in the plain lines.
+    pub fn new(work: Work, shard: Option<String>, quiet: bool) -> Progress {
+        if quiet {
+            Progress::Quiet
+        } else if std::io::stderr().is_terminal() {
+            Progress::Bar(bar(work))
+        } else {
+            Progress::Lines(Lines::start(work, shard, LINE_PERIOD, Box::new(std::io::stderr())))
+        }
+    }
+
+    /// `done` units are done.
+    pub fn set(&self, done: u64) {
+        match self {
+            Progress::Bar(b) => b.set_position(done),
+            Progress::Lines(l) => l.set(done),
+            Progress::Quiet => {}
+        }
+    }
+
+    /// Ends the progress: the bar is cleared; the plain lines end with a last one.
+    pub fn finish(self) {
+        match self {
+            Progress::Bar(b) => b.finish_and_clear(),
+            Progress::Lines(l) => l.finish(),
+            Progress::Quiet => {}
+        }
+    }
+}
+
+/// Plain progress lines written by a thread of their own every `period` and at the end.
+pub struct Lines {
+    done: Arc<AtomicU64>,
+    stop: Sender<()>,
+    thread: JoinHandle<()>,
+}
+
+impl Lines {
+    /// Starts the thread writing to `out`.
+    pub fn start(work: Work, shard: Option<String>, period: Duration, mut out: Box<dyn Write + Send>) -> Lines {
+        let done = Arc::new(AtomicU64::new(0));
+        let (stop, stopped) = channel();
+        let counter = done.clone();
+        let start = Instant::now();
+        let thread = std::thread::spawn(move || loop {
+            let last = match stopped.recv_timeout(period) {
+                Err(RecvTimeoutError::Timeout) => false,
+                Ok(()) | Err(RecvTimeoutError::Disconnected) => true,
+            };
+            let line = progress_line(
+                &work,
+                shard.as_deref(),
+                counter.load(Ordering::Relaxed),
+                start.elapsed(),
+            );
+            // A log that cannot be written to is no reason to stop the work.
+            let _ = writeln!(out, "{line}");
+            if last {
+                break;
+            }
+        });
+        Lines { done, stop, thread }
+    }
+
+    /// `done` units are done.
+    pub fn set(&self, done: u64) {
+        self.done.store(done, Ordering::Relaxed);
+    }
+
+    /// Writes the last line and waits for the thread.
+    pub fn finish(self) {
+        let _ = self.stop.send(());
+        let _ = self.thread.join();
+    }
+}
+
+/// `study shard 3/8: 1200 of 2500 instances (48.0 %), 3.12e5 instance-steps/s, elapsed
+/// 0:01:20, eta 0:01:27`; the eta is `?` before anything is done.
+pub fn progress_line(work: &Work, shard: Option<&str>, done: u64, elapsed: Duration) -> String {
+    let secs = elapsed.as_secs_f64();
+    let rate = (done * work.steps_per_unit) as f64 / secs.max(1e-9);
+    let share = if work.total == 0 {
+        100.0
+    } else {
+        100.0 * done as f64 / work.total as f64
+    };
+    let eta = if done == 0 {
+        "?".to_string()
+    } else {
+        clock(secs * (work.total.saturating_sub(done)) as f64 / done as f64)
+    };
+    let label = match shard {
+        Some(s) => format!("{} shard {s}", work.label),
+        None => work.label.to_string(),
+    };
+    let rate_unit = if work.unit == "steps" {
+        "steps/s"
+    } else {
+        "instance-steps/s"
+    };
+    format!(
+        "{label}: {done} of {} {} ({share:.1} %), {rate:.3e} {rate_unit}, elapsed {}, eta {eta}",
+        work.total,
+        work.unit,
+        clock(secs)
+    )
+}
+
+/// `h:mm:ss`, seconds rounded down.
+fn clock(secs: f64) -> String {
+    let s = secs.max(0.0) as u64;
+    format!("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
+}
+
+/// The terminal bar: instances (with instance-steps/s) or steps.
+fn bar(work: Work) -> ProgressBar {
+    let bar = ProgressBar::new(work.total);
+    let template = format!(
+        "[{{elapsed_precise}}] {{bar:40}} {{pos}}/{{len}} {}, {{msg}}, eta {{eta}}",
+        work.unit
     );
+    bar.set_style(ProgressStyle::with_template(&template).expect("valid template"));
     let rate_bar = bar.clone();
+    let start = Instant::now();
     bar.set_message("starting");
     std::thread::spawn(move || {
         while !rate_bar.is_finished() {
-            let rate = rate_bar.position() as f64 * steps_per_instance as f64 / start.elapsed().as_secs_f64();
-            rate_bar.set_message(format!("{:.3e} instance-steps/s", rate));
-            std::thread::sleep(std::time::Duration::from_millis(500));
+            let rate = rate_bar.position() as f64 * work.steps_per_unit as f64 / start.elapsed().as_secs_f64();
+            let unit = if work.unit == "steps" {
+                "steps/s"
+            } else {
+                "instance-steps/s"
+            };
+            rate_bar.set_message(format!("{rate:.3e} {unit}"));
+            std::thread::sleep(Duration::from_millis(500));
         }
     });
     bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::Mutex;
+
+    const WORK: Work = Work {
+        label: "study",
+        unit: "instances",
+        total: 2500,
+        steps_per_unit: 400,
+    };
+
+    #[test]
+    fn the_line_gives_count_rate_elapsed_and_eta() {
+        let line = progress_line(&WORK, Some("3/8"), 1000, Duration::from_secs(80));
+        assert_eq!(
+            line,
+            "study shard 3/8: 1000 of 2500 instances (40.0 %), 5.000e3 instance-steps/s, elapsed 0:01:20, eta 0:02:00"
+        );
+        let start = progress_line(&WORK, None, 0, Duration::from_secs(3725));
+        assert_eq!(
+            start,
+            "study: 0 of 2500 instances (0.0 %), 0.000e0 instance-steps/s, elapsed 1:02:05, eta ?"
+        );
+    }
+
+    /// A `Write` whose bytes the test reads.
+    #[derive(Clone, Default)]
+    struct Shared(Arc<Mutex<Vec<u8>>>);
+
+    impl Write for Shared {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            self.0.lock().unwrap().extend_from_slice(buf);
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn lines_come_every_period_and_once_at_the_end() {
+        let out = Shared::default();
+        let lines = Lines::start(WORK, None, Duration::from_millis(200), Box::new(out.clone()));
+        lines.set(500);
+        std::thread::sleep(Duration::from_millis(1100));
+        lines.set(2500);
+        lines.finish();
+        let text = String::from_utf8(out.0.lock().unwrap().clone()).unwrap();
+        let all: Vec<&str> = text.lines().collect();
+        // Five periods passed, then the last line: 6 lines, fewer where a loaded machine
+        // delays the thread, never more.
+        assert!((4..=6).contains(&all.len()), "{text}");
+        assert!(all[0].starts_with("study: 500 of 2500 instances (20.0 %)"), "{text}");
+        assert!(
+            all.last()
+                .unwrap()
+                .starts_with("study: 2500 of 2500 instances (100.0 %)"),
+            "{text}"
+        );
+    }
 }

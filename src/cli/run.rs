@@ -1,7 +1,7 @@
 //! `drumdrive run SCENARIO --out DIR [--study-instance K]`: the library's
 //! [`crate::run`], with a progress bar and the short table of what it found.
 
-use super::progress::steps_bar;
+use super::progress::{Progress, Work};
 use super::warn;
 use crate::backends::Backend;
 use crate::output::text::{damage_report, window_report};
@@ -12,13 +12,22 @@ use crate::study::execute::study_scenario;
 use std::path::Path;
 
 /// `drumdrive run SCENARIO`.
-pub fn run(path: &Path, out: &Path, force: bool, backend: &dyn Backend) -> anyhow::Result<()> {
+pub fn run(path: &Path, out: &Path, force: bool, quiet: bool, backend: &dyn Backend) -> anyhow::Result<()> {
     let scenario = Scenario::from_path(path)?;
     warn(&scenario);
-    let bar = steps_bar(scenario.steps());
-    let report = run_scenario(&scenario, out, force, backend, &mut |k| bar.set_position(k));
-    bar.finish_and_clear();
+    let work = Work {
+        label: "run",
+        unit: "steps",
+        total: scenario.steps(),
+        steps_per_unit: 1,
+    };
+    let progress = Progress::new(work, None, quiet);
+    let report = run_scenario(&scenario, out, force, backend, &mut |k| progress.set(k));
+    progress.finish();
     let report = report?;
+    if quiet {
+        return Ok(());
+    }
     let dt = scenario.run().dt;
     let output = report.output.as_ref().expect("a run integrates");
     println!("{}", window_report(&output.stats, report.window, dt));
@@ -33,26 +42,39 @@ pub fn run(path: &Path, out: &Path, force: bool, backend: &dyn Backend) -> anyho
     Ok(())
 }
 
+/// Which study instance `run --study-instance K` replays.
+pub struct Replay<'a> {
+    /// K.
+    pub instance: u64,
+    /// `--instances`: the study's count (matters for lhs).
+    pub instances: Option<u64>,
+    /// `--design`: the outside design the study was placed by.
+    pub design: Option<&'a Path>,
+}
+
 /// `drumdrive run SCENARIO --study-instance K`: instance K of the study exactly, with its
 /// time series and `run_stats.parquet` (its study row, bit-equal on the CPU).
 pub fn run_study_instance(
     path: &Path,
     out: &Path,
     force: bool,
-    k: u64,
-    instances: Option<u64>,
-    design: Option<&Path>,
+    quiet: bool,
+    replay: &Replay,
     backend: &dyn Backend,
 ) -> anyhow::Result<()> {
     if backend.name() != "cpu" {
         anyhow::bail!("--study-instance reproduces a row of the CPU reference: use --backend cpu");
     }
-    let mut scenario = study_scenario(path, instances)?;
-    if let Some(file) = design {
+    let k = replay.instance;
+    let mut scenario = study_scenario(path, replay.instances)?;
+    if let Some(file) = replay.design {
         scenario = scenario.with_design_table(DesignTable::read(file, &scenario)?)?;
     }
     warn(&scenario);
     let report = replay_instance(&scenario, k, out, force, backend)?;
+    if quiet {
+        return Ok(());
+    }
     if let Some(output) = &report.output {
         println!("{}", window_report(&output.stats, report.window, scenario.run().dt));
     }

@@ -1,40 +1,93 @@
 //! `drumdrive study SCENARIO --out DIR [--instances N | --design FILE] [--threads N] [--shard K/N]
-//! [--force]`,
+//! [--force | --resume | --dry-run] [--quiet]`,
 //! `drumdrive summarize DIR [--allow-mixed]` and `drumdrive compare DIR_A DIR_B`: the
 //! library's [`crate::study::execute`], [`StudyDir::summarize_with`] and
 //! [`crate::study::paired`], with a progress bar and what they wrote.
 
-use super::progress::instances_bar;
+use super::progress::{Progress, Work};
 use crate::backends::Backend;
 use crate::output::parquet::write_table;
 use crate::scenario::design_file::DesignTable;
+use crate::scenario::Scenario;
 use crate::study::directory::{StudyDir, Summaries};
-use crate::study::execute::{run, study_scenario, StopReport, StudyOptions};
+use crate::study::execute::{dry_run as probe, run, study_scenario, StopReport, StudyOptions, StudyReport};
 use crate::study::paired::compare_studies;
+use crate::study::resume::ShardState;
+use crate::study::shard::Shard;
 use crate::study::summary::summaries_report;
 use std::path::Path;
 
+/// The study a command names: the scenario file, `--instances`, `--design`.
+pub struct StudyInput<'a> {
+    pub scenario: &'a Path,
+    pub instances: Option<u64>,
+    pub design: Option<&'a Path>,
+}
+
+impl StudyInput<'_> {
+    /// The study scenario, with `--instances` or `--design` applied, its warnings printed.
+    fn scenario(&self) -> anyhow::Result<Scenario> {
+        let mut scenario = study_scenario(self.scenario, self.instances)?;
+        if let Some(file) = self.design {
+            scenario = scenario.with_design_table(DesignTable::read(file, &scenario)?)?;
+        }
+        super::warn(&scenario);
+        Ok(scenario)
+    }
+}
+
 /// `drumdrive study`.
 pub fn study(
-    scenario: &Path,
+    input: &StudyInput,
     out: &Path,
-    instances: Option<u64>,
-    design: Option<&Path>,
     opts: &StudyOptions,
+    quiet: bool,
     backend: &dyn Backend,
 ) -> anyhow::Result<()> {
-    let mut scenario = study_scenario(scenario, instances)?;
-    if let Some(file) = design {
-        scenario = scenario.with_design_table(DesignTable::read(file, &scenario)?)?;
-    }
-    super::warn(&scenario);
-    let mut bar = None;
+    let scenario = input.scenario()?;
+    let shard = (opts.shard != Shard::ALL).then(|| opts.shard.text());
+    let mut progress = None;
     let report = run(&scenario, &StudyDir::new(out), opts, backend, &mut |p| {
-        bar.get_or_insert_with(|| instances_bar(p.total, p.steps_per_instance))
-            .set_position(p.done)
-    })?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
+        let work = Work {
+            label: "study",
+            unit: "instances",
+            total: p.total,
+            steps_per_unit: p.steps_per_instance,
+        };
+        progress
+            .get_or_insert_with(|| Progress::new(work, shard.clone(), quiet))
+            .set(p.done)
+    });
+    if let Some(p) = progress {
+        p.finish();
+    }
+    let report = report?;
+    if let Some(w) = report.fates.invalid_warning() {
+        eprintln!("warning: {w}");
+    }
+    if let Some(found) = &report.resume {
+        found
+            .removed
+            .iter()
+            .for_each(|p| eprintln!("resume: removed {}, left by a task that died", p.display()));
+        if let ShardState::Incomplete { why } = &found.state {
+            eprintln!(
+                "resume: shard {} was incomplete ({why}); integrated it again",
+                opts.shard.text()
+            );
+        }
+    }
+    if quiet {
+        return Ok(());
+    }
+    if report.resume.is_some() {
+        if let Some(text) = resumed_text(&report, opts.shard) {
+            println!("{text}");
+            return match &report.summaries {
+                Some(s) => print_summaries(s),
+                None => Ok(()),
+            };
+        }
     }
     println!(
         "wrote {} ({} instances: {})",
@@ -42,15 +95,73 @@ pub fn study(
         report.instances,
         report.fates.text()
     );
-    if let Some(w) = report.fates.invalid_warning() {
-        eprintln!("warning: {w}");
-    }
     if let Some(s) = &report.stop {
         println!("{}", stop_text(s));
     }
     match &report.summaries {
         Some(s) => print_summaries(s),
         None => Ok(()),
+    }
+}
+
+/// `shard 3/8 is complete in DIR/instances/part-3-of-8.parquet (3/8 cpu f64 (…)): nothing
+/// to do`, when `--resume` integrated nothing.
+fn resumed_text(report: &StudyReport, shard: Shard) -> Option<String> {
+    let state = &report.resume.as_ref()?.state;
+    let text = match state {
+        ShardState::Complete { computed_by } => format!(
+            "shard {} is complete in {} ({} instances, {computed_by}): nothing to do",
+            shard.text(),
+            report.part.display(),
+            report.instances
+        ),
+        ShardState::SummariesMissing => format!(
+            "shard {} is complete in {} ({} instances); wrote its missing summaries",
+            shard.text(),
+            report.part.display(),
+            report.instances
+        ),
+        ShardState::Absent | ShardState::Incomplete { .. } => return None,
+    };
+    Some(text)
+}
+
+/// `drumdrive study --dry-run`: the work and the estimated time, nothing written.
+pub fn dry_run(input: &StudyInput, out: &Path, opts: &StudyOptions, backend: &dyn Backend) -> anyhow::Result<()> {
+    let scenario = input.scenario()?;
+    let d = probe(&scenario, &StudyDir::new(out), opts, backend)?;
+    let stopped = scenario.study().is_some_and(|s| s.stop.is_some());
+    println!(
+        "dry run of study {}, shard {}: {}{} instances × {} steps = {:.4e} instance-steps",
+        d.study_id,
+        opts.shard.text(),
+        if stopped { "at most " } else { "" },
+        d.instances,
+        d.steps_per_instance,
+        d.instance_steps() as f64
+    );
+    println!(
+        "probe: {} instances × {} steps on {} {}: {:.3e} instance-steps/s",
+        d.probe_instances,
+        d.probe_steps,
+        backend.name(),
+        backend.precision().name(),
+        d.rate
+    );
+    println!(
+        "estimated time: {} at that rate; nothing written",
+        clock(d.estimate_s())
+    );
+    Ok(())
+}
+
+/// `2 h 05 min 10 s`, `3 min 20 s`, `12 s`.
+fn clock(seconds: f64) -> String {
+    let s = seconds.round() as u64;
+    match (s / 3600, s / 60 % 60, s % 60) {
+        (0, 0, sec) => format!("{sec} s"),
+        (0, min, sec) => format!("{min} min {sec:02} s"),
+        (h, min, sec) => format!("{h} h {min:02} min {sec:02} s"),
     }
 }
 

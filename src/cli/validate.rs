@@ -2,11 +2,12 @@
 //! library's [`crate::study::compare::compare_backends`] of the GPU against the CPU reference,
 //! printed; exit 0 pass, 1 tolerance failure, 2 adapter or device error.
 
+use super::progress::{Progress, Work};
 use crate::backends::cpu::CpuBackend;
 use crate::backends::{select, Backend, BackendChoice, BackendKind};
 use crate::integration::Precision;
 use crate::output::parquet::write_table;
-use crate::study::compare::{compare_backends, limited_report, report, table, ValidateError};
+use crate::study::compare::{compare_backends, limited_report, report, table, ValidateError, Validation};
 use crate::study::execute::study_scenario;
 use crate::study::plan::StudyPlan;
 use std::path::Path;
@@ -19,6 +20,7 @@ pub fn validate(
     precision: Option<Precision>,
     adapter: Option<&str>,
     out: Option<&Path>,
+    quiet: bool,
 ) -> ExitCode {
     let choice = BackendChoice {
         kind: BackendKind::Gpu,
@@ -29,11 +31,17 @@ pub fn validate(
         Ok(b) => b,
         Err(e) => return fail(&e, 2),
     };
-    validate_on(scenario, instances, candidate.as_ref(), out)
+    validate_on(scenario, instances, candidate.as_ref(), out, quiet)
 }
 
 /// Compares `candidate` with the CPU reference on the scenario's study instances.
-pub fn validate_on(scenario: &Path, instances: u64, candidate: &dyn Backend, out: Option<&Path>) -> ExitCode {
+pub fn validate_on(
+    scenario: &Path,
+    instances: u64,
+    candidate: &dyn Backend,
+    out: Option<&Path>,
+    quiet: bool,
+) -> ExitCode {
     let plan = match study_scenario(scenario, Some(instances)).map_err(anyhow::Error::from) {
         Ok(s) => {
             super::warn(&s);
@@ -45,12 +53,24 @@ pub fn validate_on(scenario: &Path, instances: u64, candidate: &dyn Backend, out
         Ok(p) => p,
         Err(e) => return fail(&e, 1),
     };
-    let v = match compare_backends(&plan, instances, &CpuBackend, candidate) {
+    let work = Work {
+        label: "validate (the CPU, then the GPU)",
+        unit: "instances",
+        total: 2 * instances,
+        steps_per_unit: plan.integration().window.n_to as u64,
+    };
+    let progress = Progress::new(work, None, quiet);
+    let compared = compare_backends(&plan, instances, &CpuBackend, candidate, &mut |done| progress.set(done));
+    progress.finish();
+    let v = match compared {
         Ok(v) => v,
         Err(ValidateError::Candidate(b)) => return fail(&b, 2),
         Err(e) => return fail(&e, 1),
     };
     let device: Vec<String> = candidate.provenance().into_iter().map(|(_, v)| v).collect();
+    if quiet {
+        return exit_code(&v, out);
+    }
     println!(
         "validate: {instances} instances, {:?} {} backend ({})",
         candidate.precision(),
@@ -59,6 +79,12 @@ pub fn validate_on(scenario: &Path, instances: u64, candidate: &dyn Backend, out
     );
     println!("{}", report(&v.lines));
     println!("{}", limited_report(&v));
+    exit_code(&v, out)
+}
+
+/// Writes the table to `out` when asked; 0 when `v` passed, 1 when it did not or the table
+/// cannot be written.
+fn exit_code(v: &Validation, out: Option<&Path>) -> ExitCode {
     if let Some(path) = out {
         if let Err(e) = write_table(path, table(&v.lines), &[], true) {
             return fail(&e, 1);

@@ -4,7 +4,10 @@
 //!
 //! - [`TempFile`]: `DIR/.NAME.<host>.<pid>.<n>.tmp` for `DIR/NAME`, a dot-file in the same
 //!   directory (so the final rename is atomic), unique to this process and host, so two
-//!   processes writing one directory never share one; removed when dropped.
+//!   processes writing one directory never share one; removed when dropped. It holds an
+//!   advisory lock (`flock` on Unix; NFS v4 carries it between nodes) for as long as it
+//!   exists, so that another task can tell a live writer's temp from a dead one's:
+//!   [`remove_dead_temps`].
 //! - [`Staged`]: a complete temporary file waiting for its final name.
 //! - [`commit`]: removes the files a set makes stale, then moves the set onto its names, all
 //!   under the registry's lock, so that [`remove_all_then`] (the SIGINT/SIGTERM watcher of
@@ -34,6 +37,10 @@ pub struct TempFile {
     path: PathBuf,
     /// Whether the file at `path` is still this one's to remove (false once moved into place).
     owned: bool,
+    /// A second handle to the file that holds its exclusive advisory lock until the temp is
+    /// dropped (after the writer has closed its own handle, and after the rename); `None`
+    /// where the file system has no locks.
+    _lock: Option<File>,
 }
 
 impl TempFile {
@@ -48,7 +55,15 @@ impl TempFile {
             source,
         })?;
         live.push(path.clone());
-        Ok((TempFile { path, owned: true }, file))
+        let lock = file.try_clone().ok().filter(|handle| handle.try_lock().is_ok());
+        Ok((
+            TempFile {
+                path,
+                owned: true,
+                _lock: lock,
+            },
+            file,
+        ))
     }
 
     /// Where the file is.
@@ -122,6 +137,64 @@ fn hostname() -> String {
 #[cfg(not(unix))]
 fn hostname() -> String {
     std::env::var("COMPUTERNAME").unwrap_or_default()
+}
+
+/// Removes the temporary files of `final_path` ([`temp_path_for`]'s names, of any host and
+/// process) that no live task holds: one whose advisory lock can be taken belonged to a task
+/// that died (killed, preempted, its node lost) and is removed. One whose lock is held is
+/// being written by a task still alive, here or on another node of a shared file system:
+/// [`OutputError::TempInUse`]. Returns the files removed.
+///
+/// Where the file system cannot lock, a leftover cannot be told apart from a live writer's:
+/// that too is [`OutputError::TempInUse`], naming the host and process to check by hand.
+pub fn remove_dead_temps(final_path: &Path) -> Result<Vec<PathBuf>, OutputError> {
+    let (Some(dir), Some(name)) = (final_path.parent(), final_path.file_name()) else {
+        return Err(OutputError::NotAFilePath {
+            path: final_path.to_owned(),
+        });
+    };
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    let entries = match fs::read_dir(dir) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(source) => {
+            return Err(OutputError::Io {
+                action: "list the directory",
+                path: dir.to_owned(),
+                source,
+            })
+        }
+    };
+    let prefix = format!(".{}.", name.to_string_lossy());
+    let mut removed = Vec::new();
+    for entry in entries.flatten() {
+        let file_name = entry.file_name().to_string_lossy().into_owned();
+        if !(file_name.starts_with(&prefix) && file_name.ends_with(".tmp")) {
+            continue;
+        }
+        let temp = entry.path();
+        let Ok(handle) = File::open(&temp) else {
+            continue; // gone meanwhile: its task committed or removed it
+        };
+        if handle.try_lock().is_err() {
+            return Err(OutputError::TempInUse {
+                temp,
+                path: final_path.to_owned(),
+                writer: file_name[prefix.len()..file_name.len() - ".tmp".len()].to_string(),
+            });
+        }
+        fs::remove_file(&temp).map_err(|source| OutputError::Io {
+            action: "remove the dead task's temporary file",
+            path: temp.clone(),
+            source,
+        })?;
+        removed.push(temp);
+    }
+    Ok(removed)
 }
 
 /// A complete file under its temporary name, waiting for [`commit`] to give it its final

@@ -57,6 +57,19 @@ pub enum OutputError {
         /// The operating system's error.
         source: io::Error,
     },
+    /// A temporary file of `path` is locked by a task that is still writing it.
+    #[error(
+        "`{}` (a temporary file of `{}`) is locked by a task still writing it (`<host>.<pid>.<n>` \
+         in its name: {writer}): another task is running this shard now; stop it or let it finish",
+        .temp.display(),
+        .path.display()
+    )]
+    TempInUse {
+        temp: PathBuf,
+        path: PathBuf,
+        /// The writer's host, process and number, from the temp's name.
+        writer: String,
+    },
     /// The final path exists and the writer was not asked to replace it.
     #[error("`{}` already exists; --force replaces it", .path.display())]
     AlreadyExists {

@@ -100,7 +100,7 @@ fn gear_teeth(out: &mut Issues, g: &PlanetaryDesign) {
 /// `2·rc·sin(π/N) > 2·(m·zp/2 + m)` for N ≥ 2.
 fn planets(out: &mut Issues, g: &PlanetaryDesign) {
     let sum = g.zs + g.zr;
-    if sum % g.n != 0 {
+    if !sum.is_multiple_of(g.n) {
         let rule = format!(
             "(zs + zr)/n = {sum}/{} is not an integer: equally spaced planets cannot be assembled",
             g.n

@@ -358,19 +358,23 @@ pub fn checks_for(candidate: Precision, inputs: &[InstanceInputs]) -> Vec<Check>
 
 /// `drumdrive validate`: instances `0…instances−1` of `plan` on `reference` (the CPU) and
 /// on `candidate`, compared statistic by statistic ([`checks_for`]; with fatigue, also the
-/// damages and total cycles, [`fatigue_lines`]). Batches run on the current rayon pool.
+/// damages and total cycles, [`fatigue_lines`]). Batches run on the current rayon pool;
+/// `progress` is told the integrations done after each (`2 × instances` in all: the
+/// reference's, then the candidate's).
 pub fn compare_backends(
     plan: &StudyPlan,
     instances: u64,
     reference: &dyn Backend,
     candidate: &dyn Backend,
+    progress: &mut dyn FnMut(u64),
 ) -> Result<Validation, ValidateError> {
     let how = plan.integration();
     let inputs = (0..instances)
         .into_par_iter()
         .map(|i| plan.inputs(i))
         .collect::<Result<Vec<_>, _>>()?;
-    let run = |backend: &dyn Backend| -> Result<Batch, BackendError> {
+    let mut done = 0;
+    let mut run = |backend: &dyn Backend| -> Result<Batch, BackendError> {
         let mut all = Batch {
             results: Vec::with_capacity(inputs.len()),
             spectra: Vec::new(),
@@ -379,6 +383,8 @@ pub fn compare_backends(
             let b = integrate_checked(plan, backend, chunk, &how)?;
             all.results.extend(b.results);
             all.spectra.extend(b.spectra);
+            done += chunk.len() as u64;
+            progress(done);
         }
         Ok(all)
     };

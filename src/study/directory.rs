@@ -346,7 +346,7 @@ impl StudyDir {
 /// Fails unless the spectra part at `path` (metadata `meta`) says it is of study `study_id`,
 /// of `part`'s shard and computed as `part` was (its compute id recomputed from its keys, as
 /// for the parts).
-fn check_spectra_part(
+pub(super) fn check_spectra_part(
     path: &Path,
     meta: &std::collections::BTreeMap<String, String>,
     part: &Part,

@@ -5,9 +5,10 @@
 //! printing.
 
 use super::directory::{unmixed_summary_metadata, DirError, StudyDir, Summaries};
-use super::engine::{run_study, Execution, StudyError};
+use super::engine::{integrate_checked, run_study, Execution, StudyError};
 use super::fates::FateCounts;
 use super::plan::StudyPlan;
+use super::resume::{remove_dead_shard_temps, shard_state, ResumeError, ShardState};
 use super::shard::Shard;
 use super::stop::{RoundValues, StopTracker};
 use crate::backends::Backend;
@@ -15,6 +16,7 @@ use crate::output::files::{commit, OutputDir};
 use crate::output::parquet::{refuse_any_existing, stage_table, OutputError, TableWriter};
 use crate::provenance::{ComputedBy, Provenance};
 use crate::scenario::{Scenario, ScenarioError};
+use crate::stats::window::Window;
 use std::path::{Path, PathBuf};
 
 /// How to run a study.
@@ -28,6 +30,9 @@ pub struct StudyOptions {
     /// Replace this shard's existing part file and spectra part (without it, either one
     /// existing is an error before any work).
     pub force: bool,
+    /// Skip a shard whose files are already complete for this study, after removing what
+    /// dead tasks left ([`super::resume`]); redo one that is not complete.
+    pub resume: bool,
 }
 
 /// How far a study has come.
@@ -56,6 +61,18 @@ pub struct StudyReport {
     pub fates: FateCounts,
     /// A stopped study's rounds (`DIR/stop.parquet`).
     pub stop: Option<StopReport>,
+    /// With `--resume`: what the task found and removed.
+    pub resume: Option<ResumeReport>,
+}
+
+/// What `--resume` found before deciding.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ResumeReport {
+    /// The shard's files as found; when [`ShardState::Complete`], nothing was integrated
+    /// (and `fates` of the report is empty).
+    pub state: ShardState,
+    /// Temporary files of dead tasks that were removed.
+    pub removed: Vec<PathBuf>,
 }
 
 /// How a stopped study ended.
@@ -139,6 +156,13 @@ pub enum RunStudyError {
          study.stop.max_instances = {1}); change max_instances instead"
     )]
     StopInstances(u64, u64),
+    #[error(
+        "--resume: a study with [study.stop] decides its count as it runs, so a part cannot be \
+         checked for completeness against it; run it again with --force"
+    )]
+    StopResume,
+    #[error(transparent)]
+    Resume(#[from] ResumeError),
 }
 
 /// `shard 3` or `shards 3–4`: the shards of `shard`'s split beyond `instances`.
@@ -161,6 +185,105 @@ pub fn study_scenario(path: &Path, instances: Option<u64>) -> Result<Scenario, R
     Ok(match instances {
         Some(n) => scenario.with_instances(n)?,
         None => scenario,
+    })
+}
+
+/// Steps of the probe `study --dry-run` integrates per instance, at most: long enough that
+/// the per-step cost dominates the setup's, short enough to take a second on a CPU.
+pub const PROBE_STEPS: i64 = 20_000;
+
+/// What `study --dry-run` found: the work of the shard and a rate measured on a probe.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DryRun {
+    /// `drumdrive.study_id` of the study.
+    pub study_id: String,
+    /// Instances of the shard (for a stopped study, the most it may run).
+    pub instances: u64,
+    /// Steps each instance integrates.
+    pub steps_per_instance: u64,
+    /// Instances the probe integrated.
+    pub probe_instances: u64,
+    /// Steps each probe instance integrated.
+    pub probe_steps: u64,
+    /// The probe's rate, instance-steps per second of wall time.
+    pub rate: f64,
+}
+
+impl DryRun {
+    /// Instance-steps the shard integrates.
+    pub fn instance_steps(&self) -> u64 {
+        self.instances * self.steps_per_instance
+    }
+
+    /// The estimated wall time of the shard at the probe's rate, s.
+    pub fn estimate_s(&self) -> f64 {
+        self.instance_steps() as f64 / self.rate
+    }
+}
+
+/// `study --dry-run`: checks what [`run`] checks before it works (the plan, the shard, the
+/// files it would replace), then integrates a probe of the shard's first instances over at
+/// most [`PROBE_STEPS`] steps (the window scaled into them, so the share of steps inside the
+/// window is the study's) on `backend` with the study's threads, and writes nothing. The
+/// probe is a few instances per thread on the CPU and one batch of at most 1024 on a backend
+/// that runs whole batches (a GPU's rate grows with the batch, so this is a lower bound there).
+pub fn dry_run(
+    scenario: &Scenario,
+    dir: &StudyDir,
+    opts: &StudyOptions,
+    backend: &dyn Backend,
+) -> Result<DryRun, RunStudyError> {
+    let plan = StudyPlan::new(scenario).map_err(StudyError::from)?;
+    if opts.shard.n > plan.instances() {
+        return Err(RunStudyError::EmptyShards {
+            shard: opts.shard,
+            instances: plan.instances(),
+        });
+    }
+    if scenario.study().is_some_and(|s| s.stop.is_some()) && opts.shard != Shard::ALL {
+        return Err(RunStudyError::StopSharded(opts.shard));
+    }
+    if !opts.resume {
+        refuse_any_existing(&[&dir.part(opts.shard), &dir.spectra_part(opts.shard)], opts.force)?;
+    }
+    let how = plan.integration();
+    let threads = opts
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let instances = opts.shard.instances(plan.instances()).count() as u64;
+    let probe_n = if backend.whole_batches() {
+        opts.chunk.unwrap_or(backend.default_batch()).min(1024)
+    } else {
+        4 * threads
+    };
+    let probe: Vec<u64> = opts.shard.instances(plan.instances()).take(probe_n).collect();
+    let mut probe_how = how;
+    let n_to = how.window.n_to.min(PROBE_STEPS);
+    let n_from = how.window.n_from * n_to / how.window.n_to.max(1);
+    probe_how.window = Window::new(n_from, n_to, how.dt);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| StudyError::Threads {
+            threads,
+            message: e.to_string(),
+        })?;
+    let inputs = pool
+        .install(|| probe.iter().map(|&i| plan.inputs(i)).collect::<Result<Vec<_>, _>>())
+        .map_err(StudyError::from)?;
+    let start = std::time::Instant::now();
+    pool.install(|| integrate_checked(&plan, backend, &inputs, &probe_how))
+        .map_err(StudyError::from)?;
+    let seconds = start.elapsed().as_secs_f64().max(1e-9);
+    Ok(DryRun {
+        study_id: Provenance::of_study(scenario, ComputedBy::of(backend))
+            .study_id()
+            .expect("a study"),
+        instances,
+        steps_per_instance: how.window.n_to as u64,
+        probe_instances: probe.len() as u64,
+        probe_steps: n_to as u64,
+        rate: (probe.len() as u64 * n_to as u64) as f64 / seconds,
     })
 }
 
@@ -190,6 +313,23 @@ pub fn run(
     let how = plan.integration();
     let prov = Provenance::of_study(scenario, ComputedBy::of(backend));
     let part = dir.part(opts.shard);
+    let mut force = opts.force;
+    let mut resume = None;
+    if opts.resume {
+        if stop_rules.is_some() {
+            return Err(RunStudyError::StopResume);
+        }
+        let removed = remove_dead_shard_temps(dir, opts.shard)?;
+        let state = shard_state(dir, opts.shard, scenario, &prov.study_id().expect("a study"))?;
+        let found = ResumeReport { state, removed };
+        if let Some(report) = resumed(dir, opts.shard, &plan, scenario, &found)? {
+            return Ok(report);
+        }
+        // The shard's files are this task's to replace.
+        force = true;
+        resume = Some(found);
+    }
+    let opts = &StudyOptions { force, ..*opts };
     refuse_any_existing(&[&part, &dir.spectra_part(opts.shard)], opts.force)?;
     let instances_dir = OutputDir::create(&dir.instances_dir())?;
     let exec = Execution {
@@ -299,5 +439,38 @@ pub fn run(
         summaries,
         fates: tally.fates,
         stop,
+        resume,
     })
+}
+
+/// The report of a shard that `--resume` finds complete (or, unsharded, complete but for its
+/// summary set, which is written then), or `None` when it must be integrated.
+fn resumed(
+    dir: &StudyDir,
+    shard: Shard,
+    plan: &StudyPlan,
+    scenario: &Scenario,
+    found: &ResumeReport,
+) -> Result<Option<StudyReport>, RunStudyError> {
+    let summaries = match found.state {
+        ShardState::Complete { .. } if shard == Shard::ALL => Some(Summaries {
+            summary: dir.summary(),
+            exceedance: dir.exceedance(),
+            categories: dir.categories(),
+            sensitivity: dir.sensitivity(),
+            spectra: scenario.fatigue().map(|_| dir.spectra()),
+        }),
+        ShardState::Complete { .. } => None,
+        ShardState::SummariesMissing => Some(dir.summarize()?),
+        ShardState::Absent | ShardState::Incomplete { .. } => return Ok(None),
+    };
+    Ok(Some(StudyReport {
+        part: dir.part(shard),
+        instances: shard.instances(plan.instances()).count() as u64,
+        spectra: scenario.fatigue().map(|_| dir.spectra_part(shard)),
+        summaries,
+        fates: FateCounts::default(),
+        stop: None,
+        resume: Some(found.clone()),
+    }))
 }

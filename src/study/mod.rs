@@ -8,6 +8,7 @@ pub mod fates;
 pub mod paired;
 pub mod parts;
 pub mod plan;
+pub mod resume;
 pub mod rows;
 pub mod sensitivity;
 pub mod shard;

@@ -212,7 +212,13 @@ fn study_id(path: &Path, meta: &BTreeMap<String, String>) -> Result<String, DirE
 
 /// Checks the part of `shard` at `path`, read whole into `table` (its instance column and
 /// metadata), against the study `study` of `total` instances.
-fn check_part(shard: Shard, path: PathBuf, table: &ReadTable, study: &str, total: u64) -> Result<Part, DirError> {
+pub(super) fn check_part(
+    shard: Shard,
+    path: PathBuf,
+    table: &ReadTable,
+    study: &str,
+    total: u64,
+) -> Result<Part, DirError> {
     let meta = table.metadata();
     let id = study_id(&path, meta)?;
     if id != study {
