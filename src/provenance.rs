@@ -186,5 +186,6 @@ fn design_name(design: SamplingDesign) -> &'static str {
         SamplingDesign::Random => "random",
         SamplingDesign::Lhs => "lhs",
         SamplingDesign::Saltelli => "saltelli",
+        SamplingDesign::Subset => "subset",
     }
 }

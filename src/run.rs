@@ -8,17 +8,21 @@
 
 use crate::backends::{Backend, BackendError};
 use crate::fatigue::record::{FatigueConfig, FatigueRecord};
-use crate::integration::{Fate, InstanceResult, SeriesCase, SeriesOutput};
+use crate::integration::{Fate, InstanceInputs, InstanceResult, SeriesCase, SeriesOutput};
 use crate::model::initial::{initial_state, NoSteadyState};
 use crate::output::files::{commit, unstaged, OutputDir, Staged};
-use crate::output::parquet::{refuse_any_existing, stage_table, Column, OutputError, Table, TableWriter};
+use crate::output::parquet::{read_column, refuse_any_existing, stage_table, Column, OutputError, Table, TableWriter};
 use crate::output::spectra_table::SpectraTotals;
 use crate::output::timeseries::TimeSeries;
 use crate::provenance::{ComputedBy, Provenance};
+use crate::scenario::study::SamplingDesign;
 use crate::scenario::{recorded_rows, Scenario, MAX_RECORDED_ROWS};
 use crate::stats::window::Window;
+use crate::study::directory::StudyDir;
 use crate::study::plan::{PlanError, StudyPlan};
 use crate::study::rows::{self, Row};
+use crate::study::shard::Shard;
+use crate::study::subset::LATENT_COLUMN;
 use std::path::{Path, PathBuf};
 
 /// Why a run wrote nothing.
@@ -38,6 +42,24 @@ pub enum RunError {
     OutsideTable { reason: String },
     #[error("--study-instance {k}: the study has instances 0…{last}")]
     NoSuchInstance { k: u64, last: u64 },
+    #[error(
+        "--study-instance {0}: a study with design = \"subset\" draws its evaluations as it runs; \
+         give --study-dir DIR, the study's output directory, to replay evaluation {0} from its part"
+    )]
+    SubsetNeedsDir(u64),
+    #[error("--study-dir is read for a study with design = \"subset\" only; this study's design is {0}")]
+    NotSubset(String),
+    #[error(
+        "--study-dir: {} belongs to study {found}, not to this scenario's ({expected})",
+        .path.display()
+    )]
+    OtherStudy {
+        path: PathBuf,
+        found: String,
+        expected: String,
+    },
+    #[error("--study-instance {k}: {} holds evaluations 0…{last}", .path.display())]
+    NoSuchEvaluation { k: u64, last: i64, path: PathBuf },
     #[error(
         "--study-instance records study.t_to/(dt·run.record_every) + 1 = {rows} rows, above \
          MAX_RECORDED_ROWS = {MAX_RECORDED_ROWS}; allowed: run.record_every = {record_every} \
@@ -127,14 +149,74 @@ pub fn replay_instance(
 ) -> Result<RunReport, RunError> {
     refuse_too_many_rows(scenario)?;
     let plan = StudyPlan::new(scenario)?;
+    if scenario.study().is_some_and(|s| s.design == SamplingDesign::Subset) {
+        return Err(RunError::SubsetNeedsDir(k));
+    }
     if k >= plan.instances() {
         return Err(RunError::NoSuchInstance {
             k,
             last: plan.instances() - 1,
         });
     }
-    let how = plan.integration();
     let inputs = plan.inputs(k)?;
+    replay_inputs(scenario, &plan, inputs, out, force, backend)
+}
+
+/// `drumdrive run SCENARIO --study-instance K --study-dir DIR`: evaluation `k` of the subset
+/// study of `scenario` in `study_dir` exactly, from the latent uniforms its part holds
+/// (`crate::study::subset`), as [`replay_instance`] replays a plain study's instance.
+pub fn replay_evaluation(
+    scenario: &Scenario,
+    k: u64,
+    study_dir: &Path,
+    out: &Path,
+    force: bool,
+    backend: &dyn Backend,
+) -> Result<RunReport, RunError> {
+    let study = scenario.study().expect("a study scenario");
+    if study.design != SamplingDesign::Subset {
+        return Err(RunError::NotSubset(format!("{:?}", study.design).to_lowercase()));
+    }
+    refuse_too_many_rows(scenario)?;
+    let plan = StudyPlan::new(scenario)?;
+    let part = StudyDir::new(study_dir).part(Shard::ALL);
+    let latent = read_column(&part, LATENT_COLUMN)?;
+    let expected = Provenance::of_study(scenario, ComputedBy::of(backend))
+        .study_id()
+        .expect("a study");
+    let found = latent.metadata().get("drumdrive.study_id").cloned().unwrap_or_default();
+    if found != expected {
+        return Err(RunError::OtherStudy {
+            path: part,
+            found,
+            expected,
+        });
+    }
+    let ids = read_column(&part, "instance")?.i64_column("instance")?;
+    let Some(row) = ids.iter().position(|&i| i == k as i64) else {
+        return Err(RunError::NoSuchEvaluation {
+            k,
+            last: ids.len() as i64 - 1,
+            path: part,
+        });
+    };
+    let u = latent.list_f64_column(LATENT_COLUMN)?.swap_remove(row);
+    let mut inputs = plan.inputs_from_latent(&u)?;
+    inputs.instance = k;
+    replay_inputs(scenario, &plan, inputs, out, force, backend)
+}
+
+/// Integrates the study instance `inputs` of `plan` into `out`: its time series, its row.
+fn replay_inputs(
+    scenario: &Scenario,
+    plan: &StudyPlan,
+    inputs: InstanceInputs,
+    out: &Path,
+    force: bool,
+    backend: &dyn Backend,
+) -> Result<RunReport, RunError> {
+    let k = inputs.instance;
+    let how = plan.integration();
     let stats_path = out.join("run_stats.parquet");
     refuse_any_existing(
         &[

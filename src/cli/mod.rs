@@ -49,6 +49,10 @@ enum Command {
         /// With --study-instance: the outside design the study was placed by.
         #[arg(long, value_name = "FILE", requires = "study_instance", conflicts_with = "instances")]
         design: Option<PathBuf>,
+        /// With --study-instance of a study with design = "subset": its output directory,
+        /// whose part holds evaluation K's latent uniforms.
+        #[arg(long, value_name = "DIR", requires = "study_instance", conflicts_with_all = ["instances", "design"])]
+        study_dir: Option<PathBuf>,
         /// No progress and no report: only warnings and errors (on stderr).
         #[arg(long)]
         quiet: bool,
@@ -171,6 +175,7 @@ pub fn main() -> ExitCode {
             study_instance,
             instances,
             design,
+            study_dir,
             quiet,
             backend,
         } => backend
@@ -183,6 +188,7 @@ pub fn main() -> ExitCode {
                         instance: k,
                         instances,
                         design: design.as_deref(),
+                        study_dir: study_dir.as_deref(),
                     };
                     run::run_study_instance(&scenario, &out, force, quiet, &replay, b.as_ref())
                 }

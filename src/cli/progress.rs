@@ -35,14 +35,21 @@ pub enum Progress {
 
 impl Progress {
     /// A bar when stderr is a terminal, plain lines otherwise, nothing when `quiet`; `shard`
-    /// names the shard in the plain lines.
-    pub fn new(work: Work, shard: Option<String>, quiet: bool) -> Progress {
+    /// names the shard in the plain lines; the work began at `start` (elapsed time and rate
+    /// count from there, also when the first count comes late).
+    pub fn new(work: Work, shard: Option<String>, quiet: bool, start: Instant) -> Progress {
         if quiet {
             Progress::Quiet
         } else if std::io::stderr().is_terminal() {
-            Progress::Bar(bar(work))
+            Progress::Bar(bar(work, start))
         } else {
-            Progress::Lines(Lines::start(work, shard, LINE_PERIOD, Box::new(std::io::stderr())))
+            Progress::Lines(Lines::start(
+                work,
+                shard,
+                start,
+                LINE_PERIOD,
+                Box::new(std::io::stderr()),
+            ))
         }
     }
 
@@ -73,12 +80,17 @@ pub struct Lines {
 }
 
 impl Lines {
-    /// Starts the thread writing to `out`.
-    pub fn start(work: Work, shard: Option<String>, period: Duration, mut out: Box<dyn Write + Send>) -> Lines {
+    /// Starts the thread writing to `out` for work begun at `start`.
+    pub fn start(
+        work: Work,
+        shard: Option<String>,
+        start: Instant,
+        period: Duration,
+        mut out: Box<dyn Write + Send>,
+    ) -> Lines {
         let done = Arc::new(AtomicU64::new(0));
         let (stop, stopped) = channel();
         let counter = done.clone();
-        let start = Instant::now();
         let thread = std::thread::spawn(move || loop {
             let last = match stopped.recv_timeout(period) {
                 Err(RecvTimeoutError::Timeout) => false,
@@ -150,15 +162,14 @@ fn clock(secs: f64) -> String {
 }
 
 /// The terminal bar: instances (with instance-steps/s) or steps.
-fn bar(work: Work) -> ProgressBar {
-    let bar = ProgressBar::new(work.total);
+fn bar(work: Work, start: Instant) -> ProgressBar {
+    let bar = ProgressBar::new(work.total).with_elapsed(start.elapsed());
     let template = format!(
         "[{{elapsed_precise}}] {{bar:40}} {{pos}}/{{len}} {}, {{msg}}, eta {{eta}}",
         work.unit
     );
     bar.set_style(ProgressStyle::with_template(&template).expect("valid template"));
     let rate_bar = bar.clone();
-    let start = Instant::now();
     bar.set_message("starting");
     std::thread::spawn(move || {
         while !rate_bar.is_finished() {
@@ -218,7 +229,13 @@ mod tests {
     #[test]
     fn lines_come_every_period_and_once_at_the_end() {
         let out = Shared::default();
-        let lines = Lines::start(WORK, None, Duration::from_millis(200), Box::new(out.clone()));
+        let lines = Lines::start(
+            WORK,
+            None,
+            Instant::now(),
+            Duration::from_millis(200),
+            Box::new(out.clone()),
+        );
         lines.set(500);
         std::thread::sleep(Duration::from_millis(1100));
         lines.set(2500);

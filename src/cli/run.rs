@@ -5,7 +5,7 @@ use super::progress::{Progress, Work};
 use super::warn;
 use crate::backends::Backend;
 use crate::output::text::{damage_report, window_report};
-use crate::run::{replay_instance, run_scenario, RunReport};
+use crate::run::{replay_evaluation, replay_instance, run_scenario, RunReport};
 use crate::scenario::design_file::DesignTable;
 use crate::scenario::Scenario;
 use crate::study::execute::study_scenario;
@@ -21,7 +21,7 @@ pub fn run(path: &Path, out: &Path, force: bool, quiet: bool, backend: &dyn Back
         total: scenario.steps(),
         steps_per_unit: 1,
     };
-    let progress = Progress::new(work, None, quiet);
+    let progress = Progress::new(work, None, quiet, std::time::Instant::now());
     let report = run_scenario(&scenario, out, force, backend, &mut |k| progress.set(k));
     progress.finish();
     let report = report?;
@@ -50,6 +50,8 @@ pub struct Replay<'a> {
     pub instances: Option<u64>,
     /// `--design`: the outside design the study was placed by.
     pub design: Option<&'a Path>,
+    /// `--study-dir`: a subset study's output directory, whose part holds the evaluation.
+    pub study_dir: Option<&'a Path>,
 }
 
 /// `drumdrive run SCENARIO --study-instance K`: instance K of the study exactly, with its
@@ -71,7 +73,10 @@ pub fn run_study_instance(
         scenario = scenario.with_design_table(DesignTable::read(file, &scenario)?)?;
     }
     warn(&scenario);
-    let report = replay_instance(&scenario, k, out, force, backend)?;
+    let report = match replay.study_dir {
+        Some(dir) => replay_evaluation(&scenario, k, dir, out, force, backend)?,
+        None => replay_instance(&scenario, k, out, force, backend)?,
+    };
     if quiet {
         return Ok(());
     }

@@ -8,14 +8,17 @@ use super::progress::{Progress, Work};
 use crate::backends::Backend;
 use crate::output::parquet::write_table;
 use crate::scenario::design_file::DesignTable;
+use crate::scenario::study::ThresholdOp;
 use crate::scenario::Scenario;
 use crate::study::directory::{StudyDir, Summaries};
 use crate::study::execute::{dry_run as probe, run, study_scenario, StopReport, StudyOptions, StudyReport};
 use crate::study::paired::compare_studies;
 use crate::study::resume::ShardState;
 use crate::study::shard::Shard;
+use crate::study::subset::SubsetReport;
 use crate::study::summary::summaries_report;
 use std::path::Path;
+use std::time::Instant;
 
 /// The study a command names: the scenario file, `--instances`, `--design`.
 pub struct StudyInput<'a> {
@@ -47,6 +50,7 @@ pub fn study(
     let scenario = input.scenario()?;
     let shard = (opts.shard != Shard::ALL).then(|| opts.shard.text());
     let mut progress = None;
+    let start = Instant::now();
     let report = run(&scenario, &StudyDir::new(out), opts, backend, &mut |p| {
         let work = Work {
             label: "study",
@@ -55,7 +59,7 @@ pub fn study(
             steps_per_unit: p.steps_per_instance,
         };
         progress
-            .get_or_insert_with(|| Progress::new(work, shard.clone(), quiet))
+            .get_or_insert_with(|| Progress::new(work, shard.clone(), quiet, start))
             .set(p.done)
     });
     if let Some(p) = progress {
@@ -88,6 +92,18 @@ pub fn study(
                 None => Ok(()),
             };
         }
+    }
+    if let Some(sub) = &report.subset {
+        println!("{}", subset_text(sub));
+        println!(
+            "wrote {} ({} evaluations: {}), {} and {}",
+            report.part.display(),
+            report.instances,
+            report.fates.text(),
+            sub.path.display(),
+            sub.exceedance.display()
+        );
+        return Ok(());
     }
     println!(
         "wrote {} ({} instances: {})",
@@ -124,6 +140,51 @@ fn resumed_text(report: &StudyReport, shard: Shard) -> Option<String> {
         ShardState::Absent | ShardState::Incomplete { .. } => return None,
     };
     Some(text)
+}
+
+/// The estimate of a subset study and its cost against plain Monte Carlo's for the same CoV.
+fn subset_text(s: &SubsetReport) -> String {
+    let e = &s.estimate;
+    let op = match s.event.op {
+        ThresholdOp::Greater => ">",
+        ThresholdOp::Less => "<",
+    };
+    let levels = e.runs.iter().map(|r| r.levels.len()).max().unwrap_or(0);
+    if e.p == 0.0 {
+        return format!(
+            "subset simulation: no evaluation reached {} {op} {} after {levels} levels ({} \
+             evaluations, {:.3e} instance-steps): p̂ = 0; the event may lie beyond what the inputs \
+             can reach, or study.subset.max_levels is too few",
+            s.event.statistic,
+            s.event.value,
+            e.evaluations,
+            s.instance_steps()
+        );
+    }
+    let plain = s.plain_instances();
+    let plain_steps = plain * s.steps_per_instance as f64;
+    format!(
+        "subset simulation: P({} {op} {}) = {:.3e}, CoV {:.3}, 95 % [{:.3e}, {:.3e}] (lognormal), \
+         {levels} levels, {} run{}\n\
+         cost: {} evaluations × {} steps = {:.3e} instance-steps ({} did not complete: counted as \
+         events); plain Monte Carlo needs (1 − p)/(p·CoV²) = {:.3e} instances = {:.3e} \
+         instance-steps for the same CoV ({:.1}× as many)",
+        s.event.statistic,
+        s.event.value,
+        e.p,
+        e.cov,
+        s.interval.0,
+        s.interval.1,
+        e.runs.len(),
+        if e.runs.len() == 1 { "" } else { "s" },
+        e.evaluations,
+        s.steps_per_instance,
+        s.instance_steps(),
+        s.failed,
+        plain,
+        plain_steps,
+        plain_steps / s.instance_steps()
+    )
 }
 
 /// `drumdrive study --dry-run`: the work and the estimated time, nothing written.

@@ -59,7 +59,7 @@ pub fn validate_on(
         total: 2 * instances,
         steps_per_unit: plan.integration().window.n_to as u64,
     };
-    let progress = Progress::new(work, None, quiet);
+    let progress = Progress::new(work, None, quiet, std::time::Instant::now());
     let compared = compare_backends(&plan, instances, &CpuBackend, candidate, &mut |done| progress.set(done));
     progress.finish();
     let v = match compared {

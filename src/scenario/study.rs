@@ -5,7 +5,8 @@
 //! [study]
 //! instances = 10000          # ≥ 1 (`--instances N` overrides it)
 //! seed = 20240611            # master seed of every stream
-//! design = "random"          # or "lhs", or "saltelli" (Sobol indices)
+//! design = "random"          # or "lhs", "saltelli" (Sobol indices), "subset" (rare events,
+//!                            # with [study.subset])
 //! t_from = 0.1               # analysis window [t_from, t_to], s, both on the step grid
 //! t_to = 1.1                 # integration stops here; [run] t_end is not used
 //! max_compression_m = 3e-3   # divergence bound on every compression, m (default 50× the
@@ -69,6 +70,9 @@ pub enum SamplingDesign {
     /// toleranced scalar, the tooth errors as one, the inclusions as one): `instances` base
     /// samples N, N·(k + 2) instances (`study::plan`, issue 13 item 2).
     Saltelli,
+    /// Subset simulation of the rare event `[study.subset]` names (issue 14): the levels
+    /// decide the instances (evaluations), `instances` is not read.
+    Subset,
 }
 
 /// Comparison of a threshold.
@@ -90,6 +94,68 @@ pub struct Threshold {
     pub statistic: String,
     pub op: ThresholdOp,
     pub value: f64,
+}
+
+/// `[study.subset]` (issue 14 item 3): the event `statistic op value` estimated by subset
+/// simulation ([`crate::stats::subset`]) with `samples_per_level` samples per level,
+/// conditional probability `p0`, at most `max_levels` levels (level 0 included) and `runs`
+/// independent runs advanced in the same batches.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudySubset {
+    /// A continuous statistic column ([`crate::stats::window::NUMERIC_STATISTICS`], not an
+    /// index column nor a flag).
+    pub statistic: String,
+    pub op: ThresholdOp,
+    /// In the statistic's unit, finite.
+    pub value: f64,
+    /// N, default [`DEFAULT_SAMPLES_PER_LEVEL`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub samples_per_level: Option<u64>,
+    /// Default [`DEFAULT_P0`]; N·p0 and 1/p0 whole numbers.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub p0: Option<f64>,
+    /// Default [`DEFAULT_MAX_LEVELS`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_levels: Option<u64>,
+    /// Default 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub runs: Option<u64>,
+}
+
+/// Samples per level unless `samples_per_level` says otherwise: Au and Beck's N = 1000 gives a
+/// CoV near 0.3 at p = 1e-4 with p0 = 0.1.
+pub const DEFAULT_SAMPLES_PER_LEVEL: u64 = 1000;
+
+/// The conditional probability of a level unless `p0` says otherwise (Au and Beck; Zuev et
+/// al. 2012 find 0.1–0.3 near optimal).
+pub const DEFAULT_P0: f64 = 0.1;
+
+/// Most levels unless `max_levels` says otherwise: p0^9 = 1e-9 at the default p0, below
+/// any target of a cutting unit.
+pub const DEFAULT_MAX_LEVELS: u64 = 10;
+
+impl StudySubset {
+    pub fn samples_per_level(&self) -> u64 {
+        self.samples_per_level.unwrap_or(DEFAULT_SAMPLES_PER_LEVEL)
+    }
+    pub fn p0(&self) -> f64 {
+        self.p0.unwrap_or(DEFAULT_P0)
+    }
+    pub fn max_levels(&self) -> u64 {
+        self.max_levels.unwrap_or(DEFAULT_MAX_LEVELS)
+    }
+    pub fn runs(&self) -> u64 {
+        self.runs.unwrap_or(1)
+    }
+    /// The event as a threshold.
+    pub fn threshold(&self) -> Threshold {
+        Threshold {
+            statistic: self.statistic.clone(),
+            op: self.op,
+            value: self.value,
+        }
+    }
 }
 
 /// A distribution as written in the scenario. Values are in the parameter's own unit. Where a
@@ -177,7 +243,9 @@ pub struct StudyInclusions {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudySection {
-    /// Number of instances, 1 ≤ instances ≤ [`super::MAX_INSTANCES`] (1e8).
+    /// Number of instances, 1 ≤ instances ≤ [`super::MAX_INSTANCES`] (1e8); not read (and
+    /// may be left out) with `design = "subset"`, whose levels decide the evaluations.
+    #[serde(default)]
     pub instances: u64,
     /// Master seed of every random stream.
     pub seed: u64,
@@ -206,6 +274,9 @@ pub struct StudySection {
     /// Stop at a target confidence instead of at `instances`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stop: Option<StudyStop>,
+    /// The rare event of `design = "subset"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub subset: Option<StudySubset>,
     /// The outside design the instances were placed by (`--design FILE`), as every file's
     /// resolved scenario records it, so that its hash enters the study id. Set by
     /// [`crate::scenario::Scenario::with_design_table`], not written by hand.

@@ -5,8 +5,8 @@
 use super::issues::{physical, real, toml_repr, Issues};
 use super::relations::grid_steps;
 use super::study::{
-    DistSpec, SamplingDesign, StudyErrors, StudyInclusions, StudySection, StudyStop, Threshold, ISO_GRADES,
-    THRESHOLD_FLAGS,
+    DistSpec, SamplingDesign, StudyErrors, StudyInclusions, StudySection, StudyStop, StudySubset, Threshold,
+    ISO_GRADES, THRESHOLD_FLAGS,
 };
 use super::RunSection;
 use crate::model::design::{real_parameter_paths, real_parameter_unit, Design, INTEGER_PARAMETER_PATHS};
@@ -31,7 +31,8 @@ pub const MAX_INCLUSIONS: u64 = 10_000;
 
 /// Stage 1: counts, times, bounds, thresholds, the error grade and the inclusion rate.
 pub(super) fn values(out: &mut Issues, s: &StudySection) {
-    if !(1..=MAX_INSTANCES).contains(&s.instances) {
+    let subset = s.design == SamplingDesign::Subset;
+    if !subset && !(1..=MAX_INSTANCES).contains(&s.instances) {
         out.push(
             "study.instances",
             s.instances,
@@ -43,6 +44,23 @@ pub(super) fn values(out: &mut Issues, s: &StudySection) {
     }
     if let Some(stop) = &s.stop {
         stop_rules(out, s, stop);
+    }
+    match (&s.subset, subset) {
+        (Some(sub), true) => subset_rules(out, s, sub),
+        (None, true) => out.push(
+            "study.design",
+            "\"subset\"",
+            "needs a [study.subset] section naming the event (statistic, op, value)",
+        ),
+        (Some(_), false) => out.push(
+            "study.subset",
+            "(given)",
+            format!(
+                "is read with design = \"subset\" only; design is {}",
+                toml_repr(&s.design)
+            ),
+        ),
+        (None, false) => {}
     }
     if s.design_file.is_some() && s.design != SamplingDesign::Random {
         let rule = "must be \"random\" with a design file: the file places the instances, the \
@@ -69,6 +87,90 @@ pub(super) fn values(out: &mut Issues, s: &StudySection) {
     }
     if let Some(inc) = &s.inclusions {
         inclusion_counts(out, s, inc);
+    }
+}
+
+/// Most levels of a subset simulation (`study.subset.max_levels`): p0^29 is below 1e-20 for
+/// any allowed p0.
+pub const MAX_SUBSET_LEVELS: u64 = 30;
+
+/// Samples per level of a subset simulation: at least [`MIN_SAMPLES_PER_LEVEL`] (fewer make
+/// the level quantiles meaningless), at most 1e6.
+pub const MIN_SAMPLES_PER_LEVEL: u64 = 10;
+pub const MAX_SAMPLES_PER_LEVEL: u64 = 1_000_000;
+
+/// `[study.subset]`: a continuous statistic, a finite value, N·p0 chains that divide N, the
+/// levels and runs in range, and nothing that contradicts it (`[study.stop]`, thresholds).
+fn subset_rules(out: &mut Issues, s: &StudySection, sub: &StudySubset) {
+    let name = sub.statistic.as_str();
+    let continuous: Vec<&str> = NUMERIC_STATISTICS
+        .iter()
+        .filter(|n| !n.ends_with("_planet"))
+        .copied()
+        .collect();
+    if !continuous.contains(&name) {
+        let what = if THRESHOLD_FLAGS.contains(&name) {
+            "is a flag"
+        } else if NUMERIC_STATISTICS.contains(&name) {
+            "is an index column (a planet number)"
+        } else {
+            "is not a statistic"
+        };
+        let rule = format!(
+            "{what}: subset simulation needs a continuous statistic; allowed: one of {}",
+            continuous.join(", ")
+        );
+        out.push("study.subset.statistic", format!("{name:?}"), rule);
+    }
+    if !sub.value.is_finite() {
+        out.push("study.subset.value", sub.value, "must be finite");
+    }
+    let n = sub.samples_per_level();
+    if !(MIN_SAMPLES_PER_LEVEL..=MAX_SAMPLES_PER_LEVEL).contains(&n) {
+        out.push(
+            "study.subset.samples_per_level",
+            n,
+            format!("must be in {MIN_SAMPLES_PER_LEVEL}..={MAX_SAMPLES_PER_LEVEL}"),
+        );
+    }
+    let p0 = sub.p0();
+    let chains = n as f64 * p0;
+    if !(p0 > 0.0 && p0 <= 0.5) {
+        out.push("study.subset.p0", p0, "must be in (0, 0.5]");
+    } else if chains.fract() != 0.0 || chains < 1.0 || n % (chains as u64) != 0 {
+        let rule = format!(
+            "samples_per_level·p0 = {chains} must be a whole number of chains that divides \
+             samples_per_level = {n} (each chain makes 1/p0 samples): e.g. p0 = 0.1, 0.2, 0.25 or 0.5"
+        );
+        out.push("study.subset.p0", p0, rule);
+    }
+    let levels = sub.max_levels();
+    if !(1..=MAX_SUBSET_LEVELS).contains(&levels) {
+        out.push(
+            "study.subset.max_levels",
+            levels,
+            format!("must be in 1..={MAX_SUBSET_LEVELS} (MAX_SUBSET_LEVELS)"),
+        );
+    }
+    let runs = sub.runs();
+    if runs == 0 || runs.saturating_mul(n).saturating_mul(levels) > MAX_INSTANCES {
+        let rule =
+            format!("must be at least 1, with runs·samples_per_level·max_levels ≤ MAX_INSTANCES = {MAX_INSTANCES}");
+        out.push("study.subset.runs", runs, rule);
+    }
+    if s.stop.is_some() {
+        out.push(
+            "study.stop",
+            "(given)",
+            "cannot be used with design = \"subset\": the levels decide the evaluations",
+        );
+    }
+    if !s.threshold.is_empty() {
+        out.push(
+            "study.threshold",
+            format!("({} given)", s.threshold.len()),
+            "is not read with design = \"subset\": the event is [study.subset]'s; remove them",
+        );
     }
 }
 

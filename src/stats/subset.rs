@@ -29,6 +29,11 @@
 //! - **Random numbers.** Every draw is a keyed Philox uniform of the stream
 //!   `subset/run<r>/level<l>` at counter `chain·(1/p0) + step` (the sample, at level 0) and
 //!   draw `component`, so the result is the same bits for any batch evaluation order.
+//! - **Tags and support.** [`subset_simulation_tagged`] tells the evaluator where each latent
+//!   vector sits ([`Tag`]) and skips the vectors outside the model's support (an inclusion
+//!   count above its cap): such a proposal is rejected without an evaluation, as if its
+//!   response were −∞ (a plain draw outside the support, probability ≤ 1e-12 a draw, counts
+//!   as a non-exceeding sample).
 
 use crate::sampling::normal::{cdf, quantile};
 use crate::sampling::Stream;
@@ -86,6 +91,19 @@ pub struct SubsetEstimate {
     pub runs: Vec<RunEstimate>,
 }
 
+/// Where an evaluated latent vector sits in the algorithm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Tag {
+    pub run: usize,
+    pub level: usize,
+    /// Level 0: the sample's index in its run; above: the chain (the rank of its seed among
+    /// the level's seeds, in evaluation order).
+    pub chain: usize,
+    /// Level 0: 0; above: the chain's step 1 … 1/p0 − 1 (step 0 is the seed, evaluated at
+    /// the level below).
+    pub step: usize,
+}
+
 /// One run's state at the current level.
 struct Run {
     /// The level's samples as standard normals and their responses, in evaluation order.
@@ -98,13 +116,45 @@ struct Run {
     done: Option<RunEstimate>,
 }
 
-/// Evaluates `z` (as uniforms `Φ(z)`) through `evaluate`, in one batch.
-fn evaluate_batch(evaluate: &mut dyn FnMut(&[Vec<f64>]) -> Vec<f64>, z: &[Vec<f64>], count: &mut u64) -> Vec<f64> {
-    let u: Vec<Vec<f64>> = z.iter().map(|v| v.iter().map(|&x| cdf(x)).collect()).collect();
-    let r = evaluate(&u);
-    assert_eq!(r.len(), u.len(), "the evaluator returns one response per latent vector");
-    *count += u.len() as u64;
-    r
+/// The batch evaluator of [`subset_simulation_tagged`] and what it may evaluate.
+struct Evaluator<'a> {
+    admissible: &'a dyn Fn(&[f64]) -> bool,
+    evaluate: &'a mut dyn FnMut(&[Vec<f64>], &[Tag]) -> Vec<f64>,
+    /// Responses evaluated so far.
+    count: u64,
+}
+
+impl Evaluator<'_> {
+    /// The responses of `z` (handed over as uniforms `Φ(z)`, with their `tags`) in one
+    /// batch; an inadmissible vector is not evaluated and has response −∞.
+    fn batch(&mut self, z: &[Vec<f64>], tags: &[Tag]) -> Vec<f64> {
+        let u: Vec<Vec<f64>> = z.iter().map(|v| v.iter().map(|&x| cdf(x)).collect()).collect();
+        let keep: Vec<bool> = u.iter().map(|v| (self.admissible)(v)).collect();
+        let (mut kept_u, mut kept_tags) = (Vec::new(), Vec::new());
+        for ((v, t), k) in u.into_iter().zip(tags).zip(&keep) {
+            if *k {
+                kept_u.push(v);
+                kept_tags.push(*t);
+            }
+        }
+        let r = (self.evaluate)(&kept_u, &kept_tags);
+        assert_eq!(
+            r.len(),
+            kept_u.len(),
+            "the evaluator returns one response per latent vector"
+        );
+        self.count += kept_u.len() as u64;
+        let mut r = r.into_iter();
+        keep.iter()
+            .map(|&k| {
+                if k {
+                    r.next().expect("one per kept")
+                } else {
+                    f64::NEG_INFINITY
+                }
+            })
+            .collect()
+    }
 }
 
 /// The standard normal behind uniform `draw` of `instance` in `stream`.
@@ -134,20 +184,41 @@ fn gamma(hit: &[bool], chains: usize, p: f64) -> f64 {
     2.0 * g
 }
 
-/// Runs subset simulation as the module documentation says.
+/// Runs subset simulation as the module documentation says, every latent vector admissible.
 pub fn subset_simulation(cfg: &SubsetConfig, evaluate: &mut dyn FnMut(&[Vec<f64>]) -> Vec<f64>) -> SubsetEstimate {
+    subset_simulation_tagged(cfg, &|_| true, &mut |u, _| evaluate(u))
+}
+
+/// Runs subset simulation as the module documentation says, handing `evaluate` each batch's
+/// tags and skipping the latent vectors that `admissible` refuses.
+pub fn subset_simulation_tagged(
+    cfg: &SubsetConfig,
+    admissible: &dyn Fn(&[f64]) -> bool,
+    evaluate: &mut dyn FnMut(&[Vec<f64>], &[Tag]) -> Vec<f64>,
+) -> SubsetEstimate {
     let n = cfg.samples_per_level;
     let seeds = (n as f64 * cfg.p0).round() as usize;
     let steps = n / seeds;
     assert!(seeds >= 1 && seeds * steps == n, "N·p0 and 1/p0 must be whole numbers");
-    let mut evaluations = 0;
+    let mut evaluator = Evaluator {
+        admissible,
+        evaluate,
+        count: 0,
+    };
     // Level 0: plain draws of every run, one batch.
     let mut z0: Vec<Vec<f64>> = Vec::with_capacity(cfg.runs * n);
+    let mut tags = Vec::with_capacity(cfg.runs * n);
     for r in 0..cfg.runs {
         let stream = Stream::new(cfg.seed, &format!("subset/run{r}/level0"));
         z0.extend((0..n).map(|i| (0..cfg.dim).map(|k| normal(&stream, i as u64, k)).collect::<Vec<f64>>()));
+        tags.extend((0..n).map(|i| Tag {
+            run: r,
+            level: 0,
+            chain: i,
+            step: 0,
+        }));
     }
-    let r0 = evaluate_batch(evaluate, &z0, &mut evaluations);
+    let r0 = evaluator.batch(&z0, &tags);
     let mut runs: Vec<Run> = (0..cfg.runs)
         .map(|r| Run {
             z: z0[r * n..(r + 1) * n].to_vec(),
@@ -193,7 +264,7 @@ pub fn subset_simulation(cfg: &SubsetConfig, evaluate: &mut dyn FnMut(&[Vec<f64>
         if runs.iter().all(|r| r.done.is_some()) {
             break;
         }
-        advance_chains(cfg, level + 1, &mut runs, &next, steps, evaluate, &mut evaluations);
+        advance_chains(cfg, level + 1, &mut runs, &next, steps, &mut evaluator);
     }
     let estimates: Vec<RunEstimate> = runs.into_iter().map(|r| r.done.expect("every run ends")).collect();
     let count = estimates.len() as f64;
@@ -207,7 +278,7 @@ pub fn subset_simulation(cfg: &SubsetConfig, evaluate: &mut dyn FnMut(&[Vec<f64>
         } else {
             rms / count.sqrt()
         },
-        evaluations,
+        evaluations: evaluator.count,
         runs: estimates,
     }
 }
@@ -234,8 +305,7 @@ fn advance_chains(
     runs: &mut [Run],
     next: &[(usize, f64, Vec<usize>)],
     steps: usize,
-    evaluate: &mut dyn FnMut(&[Vec<f64>]) -> Vec<f64>,
-    evaluations: &mut u64,
+    evaluator: &mut Evaluator,
 ) {
     // The runs still going, with their threshold, seeds, σ̂ and stream.
     struct Going {
@@ -280,6 +350,7 @@ fn advance_chains(
         .collect();
     for step in 1..steps {
         let mut proposals: Vec<Vec<f64>> = Vec::new();
+        let mut tags = Vec::new();
         for g in &going {
             let sigma: Vec<f64> = g.sigma_hat.iter().map(|s| (g.lambda * s).min(1.0)).collect();
             for (c, z) in g.state.iter().enumerate() {
@@ -292,9 +363,15 @@ fn advance_chains(
                         })
                         .collect(),
                 );
+                tags.push(Tag {
+                    run: g.run,
+                    level,
+                    chain: c,
+                    step,
+                });
             }
         }
-        let responses = evaluate_batch(evaluate, &proposals, evaluations);
+        let responses = evaluator.batch(&proposals, &tags);
         let mut at = 0;
         for g in going.iter_mut() {
             let mut accepted = 0;

@@ -180,6 +180,11 @@ impl StudyDir {
         self.root.join("sensitivity.parquet")
     }
 
+    /// `DIR/subset.parquet`: a subset study's levels.
+    pub fn subset(&self) -> PathBuf {
+        self.root.join("subset.parquet")
+    }
+
     /// `DIR/stop.parquet`: a stopped study's rounds and rule values.
     pub fn stop(&self) -> PathBuf {
         self.root.join("stop.parquet")

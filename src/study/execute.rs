@@ -11,10 +11,12 @@ use super::plan::StudyPlan;
 use super::resume::{remove_dead_shard_temps, shard_state, ResumeError, ShardState};
 use super::shard::Shard;
 use super::stop::{RoundValues, StopTracker};
+use super::subset::SubsetReport;
 use crate::backends::Backend;
 use crate::output::files::{commit, OutputDir};
 use crate::output::parquet::{refuse_any_existing, stage_table, OutputError, TableWriter};
 use crate::provenance::{ComputedBy, Provenance};
+use crate::scenario::study::SamplingDesign;
 use crate::scenario::{Scenario, ScenarioError};
 use crate::stats::window::Window;
 use std::path::{Path, PathBuf};
@@ -63,6 +65,8 @@ pub struct StudyReport {
     pub stop: Option<StopReport>,
     /// With `--resume`: what the task found and removed.
     pub resume: Option<ResumeReport>,
+    /// A subset study's estimate and files.
+    pub subset: Option<SubsetReport>,
 }
 
 /// What `--resume` found before deciding.
@@ -161,6 +165,18 @@ pub enum RunStudyError {
          checked for completeness against it; run it again with --force"
     )]
     StopResume,
+    #[error(
+        "--shard {}: a study with design = \"subset\" runs as one process (each level's samples \
+         start from the level below); run it without --shard and raise study.subset.runs to fill \
+         a GPU",
+        .0.text()
+    )]
+    SubsetSharded(Shard),
+    #[error(
+        "--resume: a study with design = \"subset\" runs as one process and cannot pick up a \
+         level; run it again with --force"
+    )]
+    SubsetResume,
     #[error(transparent)]
     Resume(#[from] ResumeError),
 }
@@ -234,13 +250,18 @@ pub fn dry_run(
     backend: &dyn Backend,
 ) -> Result<DryRun, RunStudyError> {
     let plan = StudyPlan::new(scenario).map_err(StudyError::from)?;
-    if opts.shard.n > plan.instances() {
+    let study = scenario.study().expect("a study scenario");
+    let subset = study.subset.as_ref().filter(|_| study.design == SamplingDesign::Subset);
+    if subset.is_some() && opts.shard != Shard::ALL {
+        return Err(RunStudyError::SubsetSharded(opts.shard));
+    }
+    if subset.is_none() && opts.shard.n > plan.instances() {
         return Err(RunStudyError::EmptyShards {
             shard: opts.shard,
             instances: plan.instances(),
         });
     }
-    if scenario.study().is_some_and(|s| s.stop.is_some()) && opts.shard != Shard::ALL {
+    if study.stop.is_some() && opts.shard != Shard::ALL {
         return Err(RunStudyError::StopSharded(opts.shard));
     }
     if !opts.resume {
@@ -250,13 +271,20 @@ pub fn dry_run(
     let threads = opts
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let instances = opts.shard.instances(plan.instances()).count() as u64;
+    // A subset study's evaluations: at most runs·N·max_levels, its levels decide.
+    let instances = match subset {
+        Some(sub) => sub.runs() * sub.samples_per_level() * sub.max_levels(),
+        None => opts.shard.instances(plan.instances()).count() as u64,
+    };
     let probe_n = if backend.whole_batches() {
         opts.chunk.unwrap_or(backend.default_batch()).min(1024)
     } else {
         4 * threads
     };
-    let probe: Vec<u64> = opts.shard.instances(plan.instances()).take(probe_n).collect();
+    let probe: Vec<u64> = match subset {
+        Some(_) => (0..probe_n.min(instances as usize) as u64).collect(),
+        None => opts.shard.instances(plan.instances()).take(probe_n).collect(),
+    };
     let mut probe_how = how;
     let n_to = how.window.n_to.min(PROBE_STEPS);
     let n_from = how.window.n_from * n_to / how.window.n_to.max(1);
@@ -268,8 +296,16 @@ pub fn dry_run(
             threads,
             message: e.to_string(),
         })?;
+    // A subset study's level 0 is plain draws of the latent inputs: instance i's stand in.
+    let draw = |i: u64| match subset {
+        Some(_) => plan.inputs_from_latent(&plan.latent(i)).map(|mut inputs| {
+            inputs.instance = i;
+            inputs
+        }),
+        None => plan.inputs(i),
+    };
     let inputs = pool
-        .install(|| probe.iter().map(|&i| plan.inputs(i)).collect::<Result<Vec<_>, _>>())
+        .install(|| probe.iter().map(|&i| draw(i)).collect::<Result<Vec<_>, _>>())
         .map_err(StudyError::from)?;
     let start = std::time::Instant::now();
     pool.install(|| integrate_checked(&plan, backend, &inputs, &probe_how))
@@ -299,6 +335,9 @@ pub fn run(
     backend: &dyn Backend,
     progress: &mut dyn FnMut(StudyProgress),
 ) -> Result<StudyReport, RunStudyError> {
+    if scenario.study().is_some_and(|s| s.design == SamplingDesign::Subset) {
+        return super::subset::run(scenario, dir, opts, backend, progress);
+    }
     let plan = StudyPlan::new(scenario).map_err(StudyError::from)?;
     if opts.shard.n > plan.instances() {
         return Err(RunStudyError::EmptyShards {
@@ -440,6 +479,7 @@ pub fn run(
         fates: tally.fates,
         stop,
         resume,
+        subset: None,
     })
 }
 
@@ -472,5 +512,6 @@ fn resumed(
         fates: FateCounts::default(),
         stop: None,
         resume: Some(found.clone()),
+        subset: None,
     }))
 }

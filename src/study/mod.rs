@@ -13,4 +13,5 @@ pub mod rows;
 pub mod sensitivity;
 pub mod shard;
 pub mod stop;
+pub mod subset;
 pub mod summary;

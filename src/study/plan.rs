@@ -355,6 +355,15 @@ impl StudyPlan {
             .map(|_| self.tolerances.len() + self.teeth.as_ref().map_or(0, ToothDraws::len))
     }
 
+    /// Whether latent `u` lies in the study's support: its inclusion count (when there are
+    /// inclusions) is at most the cap. [`StudyPlan::inputs_from_latent`] refuses the others.
+    pub fn latent_admissible(&self, u: &[f64]) -> bool {
+        match (&self.inclusions, self.latent_count_index()) {
+            (Some(inc), Some(k)) => poisson::count(inc.mean, u[k]) <= inc.cap,
+            _ => true,
+        }
+    }
+
     /// Instance `i`'s own latent uniforms, in the order of [`StudyPlan::latent_dim`]: the
     /// uniforms its inputs are drawn from (of its matrix's streams under saltelli, its
     /// stratum's under lhs). A tooth field the errors keep and the slots past the drawn
@@ -454,7 +463,7 @@ impl StudyPlan {
     /// A matrix, for saltelli).
     fn uniform(&self, t: &Tolerance, i: u64) -> f64 {
         match self.design_kind {
-            SamplingDesign::Random | SamplingDesign::Saltelli => t.stream.uniform(i, DRAW),
+            SamplingDesign::Random | SamplingDesign::Saltelli | SamplingDesign::Subset => t.stream.uniform(i, DRAW),
             SamplingDesign::Lhs => latin_uniform(&t.stream, self.instances, i),
         }
     }
