@@ -303,3 +303,86 @@ fn a_stopped_gpu_study_rounds_its_rounds_up_to_whole_chunks() {
         40
     );
 }
+
+/// `scenarios/gpu-validate.toml` as a subset study of `peak_sp_force_n > 2e5` with 10 samples
+/// a level and at most two levels: 19 evaluations in 10 batches.
+fn subset_validate_scenario(dir: &std::path::Path) -> String {
+    let text = std::fs::read_to_string("scenarios/gpu-validate.toml").unwrap();
+    // Without [fatigue] (the last section), to keep lavapipe's time short.
+    let text = text[..text.find("[fatigue]").unwrap()]
+        .replace("instances = 256\n", "")
+        .replace("design = \"random\"", "design = \"subset\"");
+    let path = dir.join("subset.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "{text}\n[study.subset]\nstatistic = \"peak_sp_force_n\"\nop = \">\"\nvalue = 2e5\n\
+             samples_per_level = 10\nmax_levels = 2\n"
+        ),
+    )
+    .unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+#[test]
+fn a_subset_study_runs_on_the_gpu_and_its_plain_level_matches_the_cpu() {
+    if !gpu_present() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let sc = subset_validate_scenario(dir.path());
+    let (gpu, cpu) = (dir.path().join("gpu"), dir.path().join("cpu"));
+    let said = drumdrive_ok(&[
+        "study",
+        &sc,
+        "--out",
+        gpu.to_str().unwrap(),
+        "--backend",
+        "gpu",
+        "--precision",
+        "f64",
+    ]);
+    assert!(String::from_utf8_lossy(&said.stdout).contains("subset simulation"));
+    drumdrive_ok(&["study", &sc, "--out", cpu.to_str().unwrap()]);
+    let rows = |d: &std::path::Path| read_table(&d.join("instances/part-0-of-1.parquet")).unwrap();
+    let (g, c) = (rows(&gpu), rows(&cpu));
+    assert_eq!(g.metadata()["drumdrive.backend"], "gpu");
+    let evaluations = g.i64_column("instance").unwrap().len();
+    assert_eq!(
+        g.metadata()["drumdrive.evaluations"],
+        evaluations.to_string(),
+        "the part holds every evaluation"
+    );
+    // Level 0 is the same 10 plain draws on both backends: the same latent uniforms, and
+    // peak forces within the f64 shaders' tolerance.
+    let level = g.i64_column("level").unwrap();
+    assert_eq!(&level[..10], &[0; 10][..]);
+    assert_eq!(
+        g.list_f64_column("latent").unwrap()[..10],
+        c.list_f64_column("latent").unwrap()[..10]
+    );
+    let (gp, cp) = (
+        g.f64_column("peak_sp_force_n").unwrap(),
+        c.f64_column("peak_sp_force_n").unwrap(),
+    );
+    for k in 0..10 {
+        assert!(
+            (gp[k] - cp[k]).abs() <= 1e-6 * cp[k],
+            "evaluation {k}: {} against {}",
+            gp[k],
+            cp[k]
+        );
+    }
+    let levels = read_table(&gpu.join("subset.parquet")).unwrap();
+    let cpu_levels = read_table(&cpu.join("subset.parquet")).unwrap();
+    let (t, ct) = (
+        levels.f64_column("threshold").unwrap(),
+        cpu_levels.f64_column("threshold").unwrap(),
+    );
+    assert!(
+        (t[0] - ct[0]).abs() <= 1e-6 * ct[0],
+        "level 0 threshold {} against {}",
+        t[0],
+        ct[0]
+    );
+}

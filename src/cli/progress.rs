@@ -62,6 +62,16 @@ impl Progress {
         }
     }
 
+    /// The work turns out to be `total` units of `steps_per_unit` steps (for work whose size
+    /// is known only once it has begun; a total of 0 is shown as `?`).
+    pub fn set_work(&self, total: u64, steps_per_unit: u64) {
+        match self {
+            Progress::Bar(b) => b.set_length(total),
+            Progress::Lines(l) => l.set_work(total, steps_per_unit),
+            Progress::Quiet => {}
+        }
+    }
+
     /// Ends the progress: the bar is cleared; the plain lines end with a last one.
     pub fn finish(self) {
         match self {
@@ -75,6 +85,8 @@ impl Progress {
 /// Plain progress lines written by a thread of their own every `period` and at the end.
 pub struct Lines {
     done: Arc<AtomicU64>,
+    /// The work's total and steps per unit, as [`Progress::set_work`] last gave them.
+    size: Arc<[AtomicU64; 2]>,
     stop: Sender<()>,
     thread: JoinHandle<()>,
 }
@@ -89,31 +101,47 @@ impl Lines {
         mut out: Box<dyn Write + Send>,
     ) -> Lines {
         let done = Arc::new(AtomicU64::new(0));
+        let size = Arc::new([AtomicU64::new(work.total), AtomicU64::new(work.steps_per_unit)]);
         let (stop, stopped) = channel();
-        let counter = done.clone();
+        let (counter, sized) = (done.clone(), size.clone());
         let thread = std::thread::spawn(move || loop {
             let last = match stopped.recv_timeout(period) {
                 Err(RecvTimeoutError::Timeout) => false,
                 Ok(()) | Err(RecvTimeoutError::Disconnected) => true,
             };
-            let line = progress_line(
-                &work,
-                shard.as_deref(),
-                counter.load(Ordering::Relaxed),
-                start.elapsed(),
-            );
+            let now = Work {
+                total: sized[0].load(Ordering::Relaxed),
+                steps_per_unit: sized[1].load(Ordering::Relaxed),
+                ..work
+            };
+            let line = progress_line(&now, shard.as_deref(), counter.load(Ordering::Relaxed), start.elapsed());
+            // Work that never began (a resumed shard found complete) ends without a line.
+            if last && now.total == 0 && counter.load(Ordering::Relaxed) == 0 {
+                break;
+            }
             // A log that cannot be written to is no reason to stop the work.
             let _ = writeln!(out, "{line}");
             if last {
                 break;
             }
         });
-        Lines { done, stop, thread }
+        Lines {
+            done,
+            size,
+            stop,
+            thread,
+        }
     }
 
     /// `done` units are done.
     pub fn set(&self, done: u64) {
         self.done.store(done, Ordering::Relaxed);
+    }
+
+    /// See [`Progress::set_work`].
+    pub fn set_work(&self, total: u64, steps_per_unit: u64) {
+        self.size[0].store(total, Ordering::Relaxed);
+        self.size[1].store(steps_per_unit, Ordering::Relaxed);
     }
 
     /// Writes the last line and waits for the thread.
@@ -124,16 +152,16 @@ impl Lines {
 }
 
 /// `study shard 3/8: 1200 of 2500 instances (48.0 %), 3.12e5 instance-steps/s, elapsed
-/// 0:01:20, eta 0:01:27`; the eta is `?` before anything is done.
+/// 0:01:20, eta 0:01:27`; the eta is `?` before anything is done, and the total `?` (with
+/// no share) before it is known.
 pub fn progress_line(work: &Work, shard: Option<&str>, done: u64, elapsed: Duration) -> String {
     let secs = elapsed.as_secs_f64();
     let rate = (done * work.steps_per_unit) as f64 / secs.max(1e-9);
-    let share = if work.total == 0 {
-        100.0
-    } else {
-        100.0 * done as f64 / work.total as f64
+    let (total, share) = match work.total {
+        0 => ("?".to_string(), String::new()),
+        n => (n.to_string(), format!(" ({:.1} %)", 100.0 * done as f64 / n as f64)),
     };
-    let eta = if done == 0 {
+    let eta = if done == 0 || work.total == 0 {
         "?".to_string()
     } else {
         clock(secs * (work.total.saturating_sub(done)) as f64 / done as f64)
@@ -148,8 +176,7 @@ pub fn progress_line(work: &Work, shard: Option<&str>, done: u64, elapsed: Durat
         "instance-steps/s"
     };
     format!(
-        "{label}: {done} of {} {} ({share:.1} %), {rate:.3e} {rate_unit}, elapsed {}, eta {eta}",
-        work.total,
+        "{label}: {done} of {total} {}{share}, {rate:.3e} {rate_unit}, elapsed {}, eta {eta}",
         work.unit,
         clock(secs)
     )
@@ -209,6 +236,11 @@ mod tests {
         assert_eq!(
             start,
             "study: 0 of 2500 instances (0.0 %), 0.000e0 instance-steps/s, elapsed 1:02:05, eta ?"
+        );
+        let unknown = Work { total: 0, ..WORK };
+        assert_eq!(
+            progress_line(&unknown, None, 0, Duration::from_secs(12)),
+            "study: 0 of ? instances, 0.000e0 instance-steps/s, elapsed 0:00:12, eta ?"
         );
     }
 

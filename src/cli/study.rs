@@ -8,7 +8,7 @@ use super::progress::{Progress, Work};
 use crate::backends::Backend;
 use crate::output::parquet::write_table;
 use crate::scenario::design_file::DesignTable;
-use crate::scenario::study::ThresholdOp;
+use crate::scenario::study::{SamplingDesign, ThresholdOp};
 use crate::scenario::Scenario;
 use crate::study::directory::{StudyDir, Summaries};
 use crate::study::execute::{dry_run as probe, run, study_scenario, StopReport, StudyOptions, StudyReport};
@@ -49,22 +49,20 @@ pub fn study(
 ) -> anyhow::Result<()> {
     let scenario = input.scenario()?;
     let shard = (opts.shard != Shard::ALL).then(|| opts.shard.text());
-    let mut progress = None;
-    let start = Instant::now();
+    // The size of the work is known once the study has begun (a subset study's, only
+    // roughly): the lines start now, saying `?` until then.
+    let work = Work {
+        label: "study",
+        unit: "instances",
+        total: 0,
+        steps_per_unit: 0,
+    };
+    let progress = Progress::new(work, shard, quiet, Instant::now());
     let report = run(&scenario, &StudyDir::new(out), opts, backend, &mut |p| {
-        let work = Work {
-            label: "study",
-            unit: "instances",
-            total: p.total,
-            steps_per_unit: p.steps_per_instance,
-        };
-        progress
-            .get_or_insert_with(|| Progress::new(work, shard.clone(), quiet, start))
-            .set(p.done)
+        progress.set_work(p.total, p.steps_per_instance);
+        progress.set(p.done)
     });
-    if let Some(p) = progress {
-        p.finish();
-    }
+    progress.finish();
     let report = report?;
     if let Some(w) = report.fates.invalid_warning() {
         eprintln!("warning: {w}");
@@ -191,7 +189,10 @@ fn subset_text(s: &SubsetReport) -> String {
 pub fn dry_run(input: &StudyInput, out: &Path, opts: &StudyOptions, backend: &dyn Backend) -> anyhow::Result<()> {
     let scenario = input.scenario()?;
     let d = probe(&scenario, &StudyDir::new(out), opts, backend)?;
-    let stopped = scenario.study().is_some_and(|s| s.stop.is_some());
+    // A stopped study and a subset study decide their counts as they run: d gives the most.
+    let stopped = scenario
+        .study()
+        .is_some_and(|s| s.stop.is_some() || s.design == SamplingDesign::Subset);
     println!(
         "dry run of study {}, shard {}: {}{} instances × {} steps = {:.4e} instance-steps",
         d.study_id,

@@ -137,7 +137,7 @@ fn subset_rules(out: &mut Issues, s: &StudySection, sub: &StudySubset) {
     let chains = n as f64 * p0;
     if !(p0 > 0.0 && p0 <= 0.5) {
         out.push("study.subset.p0", p0, "must be in (0, 0.5]");
-    } else if chains.fract() != 0.0 || chains < 1.0 || n % (chains as u64) != 0 {
+    } else if chains.fract() != 0.0 || chains < 1.0 || !n.is_multiple_of(chains as u64) {
         let rule = format!(
             "samples_per_level·p0 = {chains} must be a whole number of chains that divides \
              samples_per_level = {n} (each chain makes 1/p0 samples): e.g. p0 = 0.1, 0.2, 0.25 or 0.5"

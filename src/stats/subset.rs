@@ -116,10 +116,14 @@ struct Run {
     done: Option<RunEstimate>,
 }
 
+/// A batch evaluator that is told where each latent vector sits: latent vectors and their
+/// tags in, one response each out.
+pub type TaggedEvaluator<'a> = dyn FnMut(&[Vec<f64>], &[Tag]) -> Vec<f64> + 'a;
+
 /// The batch evaluator of [`subset_simulation_tagged`] and what it may evaluate.
 struct Evaluator<'a> {
     admissible: &'a dyn Fn(&[f64]) -> bool,
-    evaluate: &'a mut dyn FnMut(&[Vec<f64>], &[Tag]) -> Vec<f64>,
+    evaluate: &'a mut TaggedEvaluator<'a>,
     /// Responses evaluated so far.
     count: u64,
 }
@@ -194,7 +198,7 @@ pub fn subset_simulation(cfg: &SubsetConfig, evaluate: &mut dyn FnMut(&[Vec<f64>
 pub fn subset_simulation_tagged(
     cfg: &SubsetConfig,
     admissible: &dyn Fn(&[f64]) -> bool,
-    evaluate: &mut dyn FnMut(&[Vec<f64>], &[Tag]) -> Vec<f64>,
+    evaluate: &mut TaggedEvaluator,
 ) -> SubsetEstimate {
     let n = cfg.samples_per_level;
     let seeds = (n as f64 * cfg.p0).round() as usize;

@@ -163,26 +163,26 @@ pub fn run(
         fates: FateCounts::default(),
         error: None,
     };
+    let mut told = |done: u64| {
+        progress(StudyProgress {
+            done,
+            total: bound.max(done),
+            steps_per_instance,
+        })
+    };
+    told(0);
     let estimate = subset_simulation_tagged(&cfg, &|u| plan.latent_admissible(u), &mut |latent, tags| {
-        let responses = state.evaluate(
-            latent,
-            tags,
-            &Batching {
-                plan: &plan,
-                backend,
-                pool: &pool,
-                chunk,
-                sub,
-            },
-        );
+        let how = Batching {
+            plan: &plan,
+            backend,
+            pool: &pool,
+            chunk,
+            sub,
+        };
+        let responses = state.evaluate(latent, tags, &how, &mut told);
         if let Some(t) = state.pending.take_if(|p| p.rows() >= ROW_GROUP_ROWS) {
             state.write(&mut writer, t);
         }
-        progress(StudyProgress {
-            done: state.next,
-            total: bound.max(state.next),
-            steps_per_instance,
-        });
         responses
     });
     if let Some(t) = state.pending.take() {
@@ -252,11 +252,18 @@ impl Evaluations {
     /// Integrates `latent` (tagged `tags`), numbered from `next` on, keeps their rows and
     /// returns their responses; after an error, −∞ for each without integrating (the
     /// algorithm then ends at once, and the error is returned).
-    fn evaluate(&mut self, latent: &[Vec<f64>], tags: &[Tag], how: &Batching) -> Vec<f64> {
+    /// `progress` is told the evaluations done after every backend call.
+    fn evaluate(
+        &mut self,
+        latent: &[Vec<f64>],
+        tags: &[Tag],
+        how: &Batching,
+        progress: &mut dyn FnMut(u64),
+    ) -> Vec<f64> {
         if self.error.is_some() {
             return vec![f64::NEG_INFINITY; latent.len()];
         }
-        match self.integrate(latent, tags, how) {
+        match self.integrate(latent, tags, how, progress) {
             Ok(r) => r,
             Err(e) => {
                 self.error = Some(e);
@@ -265,7 +272,13 @@ impl Evaluations {
         }
     }
 
-    fn integrate(&mut self, latent: &[Vec<f64>], tags: &[Tag], how: &Batching) -> Result<Vec<f64>, RunStudyError> {
+    fn integrate(
+        &mut self,
+        latent: &[Vec<f64>],
+        tags: &[Tag],
+        how: &Batching,
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<Vec<f64>, RunStudyError> {
         let plan = how.plan;
         let first = self.next;
         let inputs = how.pool.install(|| {
@@ -293,6 +306,7 @@ impl Evaluations {
                     .zip(batch.results)
                     .map(|(inputs, result)| Row { inputs, result }),
             );
+            progress(first + rows.len() as u64);
         }
         rows.iter().for_each(|r| self.fates.add(&r.result));
         let mut t = table(&rows, plan.scalar_columns(), integration.fatigue.as_ref());
