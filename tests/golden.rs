@@ -22,7 +22,8 @@
 //!
 //! The cases: `study-<scenario>`, a study of [`INSTANCES`] instances over the window
 //! [`T_FROM`]–[`T_TO`] s for every shipped `scenarios/*.toml` (a `[study]` keeps its tolerances,
-//! errors, inclusions and thresholds; the paper scenarios get a plain one appended);
+//! errors, inclusions and thresholds; the paper scenarios get a plain one appended; the
+//! subset study of seam-rare runs two levels of [`SUBSET_SAMPLES`] samples);
 //! `summarize-gpu-validate`, that study split into two shards and summarised; `run-gpu-validate`,
 //! a plain run of 20 ms with its time series and spectra. The window starts 0.1 s in, so that
 //! the 0.1 s steady reference before it (MODEL.md §9) is whole; it holds the pulse of
@@ -49,11 +50,13 @@ const INSTANCES: &str = "32";
 const T_FROM: &str = "0.1";
 /// End of every study case's window, s.
 const T_TO: &str = "0.15";
+/// Samples per level of the subset study case (two levels: 20 + 18 evaluations).
+const SUBSET_SAMPLES: &str = "20";
 /// The seed of the `[study]` appended to scenarios without one.
 const APPENDED_SEED: &str = "20250601";
 
 /// Every case, one fixture directory each.
-const CASES: [&str; 9] = [
+const CASES: [&str; 10] = [
     "study-gpu-validate",
     "study-paper-dynamic",
     "study-paper-dynamic-loaded",
@@ -61,6 +64,7 @@ const CASES: [&str; 9] = [
     "study-paper-steady",
     "study-paper-steady-mean-stiffness",
     "study-seam-inclusions",
+    "study-seam-rare",
     "summarize-gpu-validate",
     "run-gpu-validate",
 ];
@@ -96,6 +100,12 @@ fn golden_study_paper_steady() {
 #[test]
 fn golden_study_paper_steady_mean_stiffness() {
     golden_study("paper-steady-mean-stiffness");
+}
+
+/// The subset study of seam-rare with [`SUBSET_SAMPLES`] samples a level and two levels.
+#[test]
+fn golden_study_seam_rare() {
+    golden_study("seam-rare");
 }
 
 #[test]
@@ -174,9 +184,15 @@ fn study_text(name: &str) -> String {
              t_from = {T_FROM}\nt_to = {T_TO}\n"
         );
     }
-    let text = set_key(&text, "study", "instances", INSTANCES);
     let text = set_key(&text, "study", "t_from", T_FROM);
-    set_key(&text, "study", "t_to", T_TO)
+    let text = set_key(&text, "study", "t_to", T_TO);
+    if text.contains("[study.subset]") {
+        // A subset study has no instance count: its levels decide the evaluations.
+        let text = set_key(&text, "study.subset", "samples_per_level", SUBSET_SAMPLES);
+        let text = set_key(&text, "study.subset", "max_levels", "2");
+        return set_key(&text, "study.subset", "runs", "1");
+    }
+    set_key(&text, "study", "instances", INSTANCES)
 }
 
 /// The text of `scenarios/<name>.toml`.

@@ -15,9 +15,13 @@
 //!   `P_m`, and `p̂ = p0^(m−1)·P_m`.
 //! - **aCS proposals.** Component k moves as `z′_k = ρ_k·z_k + σ_k·ε_k` with
 //!   `σ_k = min(1, λ·σ̂_k)`, `ρ_k = √(1 − σ_k²)` and `σ̂_k` the seeds' sample standard
-//!   deviation; the proposal is accepted when its response is `≥ b`. `λ` starts at 0.6 and
-//!   after every step is adapted towards the acceptance rate 0.44 as
-//!   `ln λ ← ln λ + (â − 0.44)/√s` (step s, â the step's acceptance rate over the chains).
+//!   deviation; the proposal is accepted when its response is `≥ b`. `λ` starts at 0.6 at
+//!   level 1 and after every step is adapted towards the acceptance rate 0.44 as
+//!   `ln λ ← ln λ + (â − 0.44)/√s` (step s of the level, â the step's acceptance rate over the
+//!   chains); each level starts from the λ the level below ended with, as the reference
+//!   implementation does (the ERA group's `SuS`/`aCS` code passes λ from level to level).
+//!   Starting every level at 0.6 left the upper levels of the 852-dimensional seam study at an
+//!   acceptance of 0.08–0.14.
 //!   Papaioannou et al. adapt after each group of chains run in sequence; here the chains
 //!   advance together, so that each batch the evaluator sees holds all of them, and the
 //!   adaptation follows the steps instead.
@@ -113,6 +117,8 @@ struct Run {
     chains: usize,
     levels: Vec<Level>,
     acceptance: Option<f64>,
+    /// The aCS scale λ the last level's chains ended with (0.6 before level 1).
+    lambda: f64,
     done: Option<RunEstimate>,
 }
 
@@ -230,6 +236,7 @@ pub fn subset_simulation_tagged(
             chains: 0,
             levels: Vec::new(),
             acceptance: None,
+            lambda: 0.6,
             done: None,
         })
         .collect();
@@ -346,7 +353,7 @@ fn advance_chains(
                 state,
                 response,
                 sigma_hat,
-                lambda: 0.6,
+                lambda: run.lambda,
                 stream: Stream::new(cfg.seed, &format!("subset/run{r}/level{level}")),
                 accepted: 0,
             }
@@ -401,6 +408,7 @@ fn advance_chains(
         run.response = g.responses.into_iter().flatten().collect();
         run.chains = chains;
         run.acceptance = Some(g.accepted as f64 / (chains * (steps - 1)).max(1) as f64);
+        run.lambda = g.lambda;
     }
 }
 
