@@ -161,6 +161,15 @@ fn subset_text(s: &SubsetReport) -> String {
     }
     let plain = s.plain_instances();
     let plain_steps = plain * s.steps_per_instance as f64;
+    let spread = match e.runs_cov {
+        Some(c) if c > e.cov => format!(
+            "\nwarning: the runs' own spread gives CoV {c:.3}, above the {:.3} from the chains: \
+             the chains may not mix between the event's regions; trust the larger, or add runs",
+            e.cov
+        ),
+        Some(c) => format!("\nthe runs' own spread gives CoV {c:.3}"),
+        None => String::new(),
+    };
     format!(
         "subset simulation: P({} {op} {}) = {:.3e}, CoV {:.3}, 95 % [{:.3e}, {:.3e}] (lognormal), \
          {levels} levels, {} run{}\n\
@@ -182,7 +191,7 @@ fn subset_text(s: &SubsetReport) -> String {
         plain,
         plain_steps,
         plain_steps / s.instance_steps()
-    )
+    ) + &spread
 }
 
 /// `drumdrive study --dry-run`: the work and the estimated time, nothing written.

@@ -29,7 +29,9 @@
 //!   `δ_j² = (1 − P_j)/(N·P_j)·(1 + γ_j)` and `γ_j` from the correlation of the exceedance
 //!   indicator along the chains of level j − 1 (0 for the plain level 0).
 //! - **Runs.** `runs` independent runs advance in the same batches, and their estimates are
-//!   averaged: `p̂ = mean p̂_r`, with `δ` the root mean square of the runs' `δ_r` over √runs.
+//!   averaged: `p̂ = mean p̂_r`, with `δ` the root mean square of the runs' `δ_r` over √runs;
+//!   with two runs or more, the spread of the `p̂_r` gives a second CoV that does not rest on
+//!   γ ([`SubsetEstimate::runs_cov`]).
 //! - **Random numbers.** Every draw is a keyed Philox uniform of the stream
 //!   `subset/run<r>/level<l>` at counter `chain·(1/p0) + step` (the sample, at level 0) and
 //!   draw `component`, so the result is the same bits for any batch evaluation order.
@@ -89,7 +91,13 @@ pub struct RunEstimate {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SubsetEstimate {
     pub p: f64,
+    /// Au and Beck's CoV, from the levels' conditional p and the chains' γ.
     pub cov: f64,
+    /// The CoV of `p` from the spread of the runs' own estimates, `sd(p̂_r)/(p̂·√R)` (sample
+    /// sd), for R ≥ 2 runs: a check on `cov`, which rests on γ. Where the event has several
+    /// regions that chains rarely cross between, γ underestimates the chains' correlation and
+    /// this is the larger.
+    pub runs_cov: Option<f64>,
     /// Responses evaluated, all runs.
     pub evaluations: u64,
     pub runs: Vec<RunEstimate>,
@@ -289,9 +297,20 @@ pub fn subset_simulation_tagged(
         } else {
             rms / count.sqrt()
         },
+        runs_cov: runs_cov(&estimates, p),
         evaluations: evaluator.count,
         runs: estimates,
     }
+}
+
+/// `sd(p̂_r)/(p̂·√R)` of the runs' estimates around their mean `p`, for R ≥ 2.
+fn runs_cov(estimates: &[RunEstimate], p: f64) -> Option<f64> {
+    let r = estimates.len();
+    if r < 2 {
+        return None;
+    }
+    let var = estimates.iter().map(|e| (e.p - p) * (e.p - p)).sum::<f64>() / (r - 1) as f64;
+    Some(var.sqrt() / (p * (r as f64).sqrt()))
 }
 
 /// A run's estimate from its levels: `p̂ = Π P_j` and `δ² = Σ (1 − P_j)/(N·P_j)·(1 + γ_j)`.

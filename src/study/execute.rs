@@ -457,7 +457,8 @@ pub fn run(
     } else {
         None
     };
-    let stale = dir.stale(&[dir.spectra_part(opts.shard), dir.stop()], &staged);
+    // A subset study's levels no longer describe the directory either.
+    let stale = dir.stale(&[dir.spectra_part(opts.shard), dir.stop(), dir.subset()], &staged);
     commit(staged, &stale)?;
     instances_dir.keep();
     if let Some(created) = spectra_dir {

@@ -18,7 +18,8 @@
 //!   - `DIR/subset.parquet`: one row per run and level: threshold (in the statistic's unit),
 //!     conditional p, samples, acceptance rate, γ;
 //!   - `DIR/exceedance.parquet`: the event with `p`, `cov` and the 95 % interval of the
-//!     lognormal approximation (σ² = ln(1 + δ²), bounds exp(ln p̂ − σ²/2 ± 1.96σ)); the
+//!     lognormal approximation (σ² = ln(1 + δ²), bounds exp(ln p̂ − σ²/2 ± 1.96σ)), and with
+//!     two runs or more `cov_runs`, the CoV from the runs' spread; the
 //!     Clopper–Pearson columns of plain studies (and `k`, `n`) are null, `p_conservative` is
 //!     `p` (failures already count as events).
 //!
@@ -368,6 +369,7 @@ fn subset_metadata(e: &SubsetEstimate, failed: u64) -> Vec<(String, String)> {
     [
         ("p", format!("{:e}", e.p)),
         ("cov", format!("{:e}", e.cov)),
+        ("cov_runs", e.runs_cov.map_or("null".to_string(), |c| format!("{c:e}"))),
         ("evaluations", e.evaluations.to_string()),
         ("failed", failed.to_string()),
     ]
@@ -430,6 +432,7 @@ pub fn exceedance_table(sub: &StudySubset, e: &SubsetEstimate, (lo, hi): (f64, f
     t.push("cp_hi95", Column::OptF64(vec![None]));
     t.push("p_conservative", Column::OptF64(vec![finite(e.p)]));
     t.push("cov", Column::OptF64(vec![finite(e.cov)]));
+    t.push("cov_runs", Column::OptF64(vec![e.runs_cov.and_then(finite)]));
     t.push("lo95", Column::OptF64(vec![finite(lo)]));
     t.push("hi95", Column::OptF64(vec![finite(hi)]));
     t.push("evaluations", Column::I64(vec![e.evaluations as i64]));
