@@ -57,6 +57,7 @@ pub mod integration;
 pub mod model;
 pub mod output;
 pub mod provenance;
+pub mod report;
 pub mod run;
 pub mod sampling;
 pub mod scenario;

@@ -134,7 +134,10 @@ fn a_subset_study_writes_its_levels_evaluations_and_estimate() {
     assert_eq!(ex.i64_column("evaluations").unwrap(), vec![expected_rows as i64]);
     // The CoV from the two runs' spread: sd(p̂_r)/(p̂·√2).
     let spread = ((estimates[0] - p) * (estimates[0] - p) + (estimates[1] - p) * (estimates[1] - p)).sqrt();
-    assert_eq!(ex.opt_f64_column("cov_runs").unwrap(), vec![Some(spread / (p * 2f64.sqrt()))]);
+    assert_eq!(
+        ex.opt_f64_column("cov_runs").unwrap(),
+        vec![Some(spread / (p * 2f64.sqrt()))]
+    );
 
     let rows = read_table(&part(&out)).unwrap();
     assert_eq!(rows.num_rows(), expected_rows);

@@ -6,6 +6,7 @@ mod adapters;
 mod backend;
 mod modes;
 mod progress;
+mod report;
 mod run;
 mod study;
 mod validate;
@@ -156,6 +157,36 @@ enum Command {
     },
     /// List the GPU adapters wgpu finds.
     Adapters,
+    /// Draw the figures of what `run` or `study` wrote into DIR and write DIR/figures/,
+    /// DIR/report.html (figures, tables, scenario, provenance) and DIR/report.json (the figures).
+    Report {
+        /// The output directory of `run` (timeseries.parquet) or of `study` or `summarize`.
+        dir: PathBuf,
+        /// Another run's output directory, overlaid on the run's figures.
+        #[arg(long, value_name = "DIR2")]
+        compare: Option<PathBuf>,
+        /// Figure file format.
+        #[arg(long, value_enum, default_value_t = FormatArg::Png)]
+        format: FormatArg,
+    },
+}
+
+/// `--format` of `report`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum FormatArg {
+    /// PNG, 1200 × 800 px.
+    Png,
+    /// SVG, 1200 × 800.
+    Svg,
+}
+
+impl FormatArg {
+    fn format(self) -> crate::report::Format {
+        match self {
+            FormatArg::Png => crate::report::Format::Png,
+            FormatArg::Svg => crate::report::Format::Svg,
+        }
+    }
 }
 
 /// Sets up the signals ([`crate::output::signals`]), parses the command line and runs the
@@ -246,6 +277,7 @@ pub fn main() -> ExitCode {
             )
         }
         Command::Adapters => return adapters::adapters(),
+        Command::Report { dir, compare, format } => report::report(&dir, compare.as_deref(), format.format()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,306 @@
+//! Issue 16 items 1, 2, 3 (in part) and 5 (in part): `drumdrive report DIR` draws the figures
+//! of a run (with `--compare`) and of a study, lists exactly those in `report.json`, writes
+//! `report.html` with every figure and no outside fetch; every PNG is 1200 × 800 and not
+//! blank, every SVG is XML of that size. (The pixels of a known line: the unit test of
+//! `src/report/plot.rs`.)
+
+mod common;
+
+use common::{drumdrive, drumdrive_ok, early_pulse_paper_case};
+use drumdrive::report::plot::COLOURS;
+use std::collections::BTreeSet;
+use std::path::Path;
+
+/// The loaded paper case with its pulse at 30–35 ms, run for 60 ms (3000 steps), with
+/// `replace` applied to the text.
+fn short_run(dir: &Path, name: &str, replace: (&str, &str)) -> String {
+    let text = early_pulse_paper_case()
+        .replace("t_end = 2.0 ", "t_end = 0.06 ")
+        .replace(replace.0, replace.1);
+    assert!(text.contains("t_end = 0.06 "), "the paper case's t_end moved");
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    let out = dir.join(name);
+    drumdrive_ok(&["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    out.to_str().unwrap().to_owned()
+}
+
+/// A 20 ms study window around the moved pulse, M0 toleranced, one threshold: 40 instances,
+/// then `tail` appended to the `[study]` section's text.
+fn small_study(dir: &Path, name: &str, study: &str) -> String {
+    let mut text = early_pulse_paper_case();
+    text.push_str(&format!(
+        r#"
+[study]
+seed = 7
+t_from = 0.02
+t_to = 0.04
+max_compression_m = 1e-3
+{study}
+
+[study.tolerances]
+"load.m0" = {{ dist = "normal", rel_sd = 0.1, min = 50000.0, max = 90000.0 }}
+"motor.u" = {{ dist = "normal", rel_sd = 0.03, min = 592.0, max = 724.0 }}
+"#
+    ));
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    let out = dir.join(name);
+    drumdrive_ok(&[
+        "study",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    out.to_str().unwrap().to_owned()
+}
+
+const FIXED: &str = r#"instances = 40
+design = "random"
+
+[[study.threshold]]
+statistic = "peak_sp_force_n"
+op = ">"
+value = 1.05e5"#;
+
+/// `report.json` of `dir`: the format and every figure's (file, title, shows).
+fn manifest(dir: &str) -> (String, Vec<(String, String, String)>) {
+    let text = std::fs::read_to_string(Path::new(dir).join("report.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let figures = json["figures"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            let field = |k: &str| f[k].as_str().unwrap().to_owned();
+            (field("file"), field("title"), field("shows"))
+        })
+        .collect();
+    (json["format"].as_str().unwrap().to_owned(), figures)
+}
+
+/// The files in `dir/figures`, as `figures/<name>`.
+fn figure_files(dir: &str) -> BTreeSet<String> {
+    std::fs::read_dir(Path::new(dir).join("figures"))
+        .unwrap()
+        .map(|e| format!("figures/{}", e.unwrap().file_name().to_string_lossy()))
+        .collect()
+}
+
+/// The PNG at `path` decoded: width, height and its RGB bytes.
+fn decode_png(path: &Path) -> (u32, u32, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buffer = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buffer).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb, "{}", path.display());
+    buffer.truncate(info.buffer_size());
+    (info.width, info.height, buffer)
+}
+
+/// The variance of the grey levels (0–255) of an RGB buffer.
+fn grey_variance(rgb: &[u8]) -> f64 {
+    let grey: Vec<f64> = rgb
+        .chunks(3)
+        .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
+        .collect();
+    let mean = grey.iter().sum::<f64>() / grey.len() as f64;
+    grey.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / grey.len() as f64
+}
+
+/// Whether the RGB buffer has a pixel of colour `c`, or of `c` blended with at least half of
+/// it into the white background (curves are 1 px and anti-aliased), within 30 of that blend.
+fn has_colour(rgb: &[u8], c: plotters::style::RGBColor) -> bool {
+    let ink = [255.0 - c.0 as f64, 255.0 - c.1 as f64, 255.0 - c.2 as f64];
+    let norm: f64 = ink.iter().map(|i| i * i).sum();
+    rgb.chunks(3).any(|p| {
+        let seen: Vec<f64> = p.iter().map(|v| 255.0 - *v as f64).collect();
+        let alpha = ink.iter().zip(&seen).map(|(i, s)| i * s).sum::<f64>() / norm;
+        let off: f64 = ink.iter().zip(&seen).map(|(i, s)| (s - alpha * i).powi(2)).sum();
+        alpha >= 0.5 && off.sqrt() <= 30.0
+    })
+}
+
+/// The manifest of `dir` lists exactly the files in `dir/figures`; every PNG is 1200 × 800
+/// and not blank; the page holds every figure and fetches nothing. Returns the manifest.
+fn check_png_report(dir: &str) -> Vec<(String, String, String)> {
+    let (format, figures) = manifest(dir);
+    assert_eq!(format, "png");
+    let listed: BTreeSet<String> = figures.iter().map(|f| f.0.clone()).collect();
+    assert_eq!(listed.len(), figures.len(), "a figure listed twice");
+    assert_eq!(listed, figure_files(dir), "report.json against figures/");
+    for (file, title, shows) in &figures {
+        assert!(
+            !title.is_empty() && !shows.is_empty(),
+            "{file}: no title or description"
+        );
+        let (w, h, rgb) = decode_png(&Path::new(dir).join(file));
+        assert_eq!((w, h), (1200, 800), "{file}");
+        let variance = grey_variance(&rgb);
+        assert!(variance > 100.0, "{file}: grey variance {variance} (blank?)");
+    }
+    let html = std::fs::read_to_string(Path::new(dir).join("report.html")).unwrap();
+    for (file, _, _) in &figures {
+        assert!(
+            html.contains(&format!("<img src=\"{file}\"")),
+            "report.html lacks {file}"
+        );
+    }
+    assert!(
+        !html.contains("http://") && !html.contains("https://"),
+        "report.html fetches from the network"
+    );
+    figures
+}
+
+#[test]
+fn a_run_report_has_every_figure_of_the_paper_and_overlays_a_second_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = short_run(dir.path(), "a", ("", ""));
+    let b = short_run(dir.path(), "b", ("stiffness = \"fluctuating\"", "stiffness = \"mean\""));
+    drumdrive_ok(&["report", &a]);
+    let alone = decode_png(&Path::new(&a).join("figures/motor_speed.png")).2;
+    assert!(
+        has_colour(&alone, COLOURS[0]) && !has_colour(&alone, COLOURS[1]),
+        "one run: one colour"
+    );
+
+    drumdrive_ok(&["report", &a, "--compare", &b]);
+    let figures = check_png_report(&a);
+    let names: BTreeSet<&str> = figures.iter().map(|f| f.0.as_str()).collect();
+    for name in [
+        "motor_speed",
+        "motor_speed_pulse",
+        "drum_speed",
+        "motor_torque",
+        "mesh_force_sp",
+        "mesh_force_sp_shock",
+        "mesh_force_sp_steady",
+        "mesh_force_pr",
+        "mesh_force_pr_shock",
+        "mesh_force_pr_steady",
+        "stator_current_a",
+        "sun_torque_spectrum",
+    ] {
+        assert!(
+            names.contains(format!("figures/{name}.png").as_str()),
+            "no figure {name}: {names:?}"
+        );
+    }
+    let overlaid = decode_png(&Path::new(&a).join("figures/motor_speed.png")).2;
+    assert!(
+        has_colour(&overlaid, COLOURS[0]) && has_colour(&overlaid, COLOURS[1]),
+        "--compare: two colours"
+    );
+    // The shock window is the scenario's pulse (t = 0.03 s, w = 0.005 s): [t − w/2, t + 2.5·w].
+    let pulse = figures.iter().find(|f| f.0 == "figures/motor_speed_pulse.png").unwrap();
+    assert!(pulse.2.contains("0.0275–0.0425 s"), "{}", pulse.2);
+    let html = std::fs::read_to_string(Path::new(&a).join("report.html")).unwrap();
+    assert!(html.contains("drumdrive.compute_id"), "no provenance in report.html");
+    assert!(
+        html.contains("[[load.pulse]]") && html.contains("t = 0.03"),
+        "no scenario text in report.html"
+    );
+}
+
+#[test]
+fn svg_figures_are_xml_of_the_stated_size_and_replace_the_png_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = short_run(dir.path(), "a", ("", ""));
+    drumdrive_ok(&["report", &a]);
+    drumdrive_ok(&["report", &a, "--format", "svg"]);
+    let (format, figures) = manifest(&a);
+    assert_eq!(format, "svg");
+    let listed: BTreeSet<String> = figures.iter().map(|f| f.0.clone()).collect();
+    assert_eq!(
+        listed,
+        figure_files(&a),
+        "report.json against figures/ (the PNGs must be gone)"
+    );
+    assert!(listed.len() >= 10, "{listed:?}");
+    for file in &listed {
+        assert!(file.ends_with(".svg"), "{file}");
+        let text = std::fs::read_to_string(Path::new(&a).join(file)).unwrap();
+        let doc = roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let root = doc.root_element();
+        assert_eq!(root.tag_name().name(), "svg", "{file}");
+        assert_eq!(root.attribute("width"), Some("1200"), "{file}");
+        assert_eq!(root.attribute("height"), Some("800"), "{file}");
+        assert!(
+            root.descendants().filter(|n| n.has_tag_name("polyline")).count() > 0,
+            "{file}: no curve"
+        );
+    }
+    let html = std::fs::read_to_string(Path::new(&a).join("report.html")).unwrap();
+    assert!(listed.iter().all(|f| html.contains(f.as_str())));
+}
+
+#[test]
+fn a_study_report_draws_the_distributions_thresholds_and_rank_correlations() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = small_study(dir.path(), "s", FIXED);
+    drumdrive_ok(&["report", &s]);
+    let figures = check_png_report(&s);
+    let names: BTreeSet<&str> = figures.iter().map(|f| f.0.as_str()).collect();
+    for stat in [
+        "peak_sp_force_n",
+        "peak_pr_force_n",
+        "motor_speed_drop_rad_s",
+        "drum_speed_drop_rad_s",
+    ] {
+        for kind in ["histogram", "exceedance"] {
+            let file = format!("figures/{kind}_{stat}.png");
+            assert!(names.contains(file.as_str()), "no {file}: {names:?}");
+        }
+    }
+    assert!(names.contains("figures/spearman_peak_sp_force_n.png"), "{names:?}");
+    // The threshold is marked in the colour of the first mark, on the histogram and the curve.
+    for kind in ["histogram", "exceedance"] {
+        let rgb = decode_png(&Path::new(&s).join(format!("figures/{kind}_peak_sp_force_n.png"))).2;
+        assert!(has_colour(&rgb, COLOURS[1]), "{kind}: no threshold mark");
+    }
+    let html = std::fs::read_to_string(Path::new(&s).join("report.html")).unwrap();
+    for needle in [
+        "summary.parquet",
+        "exceedance.parquet",
+        "mean_lo95",
+        "cp_hi95",
+        "drumdrive.study_id",
+    ] {
+        assert!(html.contains(needle), "report.html lacks {needle}");
+    }
+}
+
+#[test]
+fn a_subset_study_report_draws_the_level_thresholds() {
+    let dir = tempfile::tempdir().unwrap();
+    let subset = "design = \"subset\"\n\n[study.subset]\nstatistic = \"peak_sp_force_n\"\nop = \">\"\nvalue = 1.15e5\nsamples_per_level = 100\n";
+    let s = small_study(dir.path(), "sub", subset);
+    drumdrive_ok(&["report", &s]);
+    let figures = check_png_report(&s);
+    assert!(
+        figures.iter().any(|f| f.0 == "figures/subset_levels.png"),
+        "{figures:?}"
+    );
+}
+
+#[test]
+fn a_directory_without_outputs_is_refused_with_the_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().to_str().unwrap();
+    let out = drumdrive(&["report", empty]);
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("holds neither timeseries.parquet nor instances/part-*.parquet"),
+        "{stderr}"
+    );
+    assert!(!dir.path().join("report.html").exists() && !dir.path().join("figures").exists());
+
+    let a = short_run(dir.path(), "a", ("", ""));
+    let out = drumdrive(&["report", &a, "--compare", empty]);
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("holds no timeseries.parquet"), "{stderr}");
+}
