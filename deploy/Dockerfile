@@ -18,6 +18,7 @@ COPY src src
 COPY shaders shaders
 COPY benches benches
 COPY tests tests
+COPY assets assets
 RUN cargo build --release --locked
 
 FROM debian:bookworm-slim
