@@ -213,7 +213,8 @@ pub const PROBE_STEPS: i64 = 20_000;
 pub struct DryRun {
     /// `drumdrive.study_id` of the study.
     pub study_id: String,
-    /// Instances of the shard (for a stopped study, the most it may run).
+    /// Instances of the shard (for a stopped study, the most it may run; for a subset study,
+    /// the most its levels may evaluate, runs·N·max_levels).
     pub instances: u64,
     /// Steps each instance integrates.
     pub steps_per_instance: u64,
