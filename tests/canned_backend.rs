@@ -3,6 +3,9 @@
 //! outside this file. Its statistics are a function of the instance index, so every number
 //! that reaches a file is known here.
 
+mod common;
+
+use common::peak_stats;
 use drumdrive::backends::cpu::CpuBackend;
 use drumdrive::backends::{Backend, BackendError};
 use drumdrive::integration::{
@@ -10,7 +13,7 @@ use drumdrive::integration::{
 };
 use drumdrive::output::parquet::read_table;
 use drumdrive::scenario::Scenario;
-use drumdrive::stats::window::{Extreme, StatRecord};
+use drumdrive::stats::window::StatRecord;
 use drumdrive::study::compare::compare_backends;
 use drumdrive::study::directory::StudyDir;
 use drumdrive::study::execute::{run, StudyOptions};
@@ -22,33 +25,7 @@ use std::path::Path;
 struct Canned;
 
 fn canned_stats(i: u64) -> StatRecord {
-    let extreme = |value: f64| {
-        Some(Extreme {
-            value,
-            step: 10,
-            frac: 0.0,
-            index: 0,
-        })
-    };
-    StatRecord {
-        steady: None,
-        peak_sp: extreme(1e5 + 1000.0 * i as f64),
-        peak_pr: extreme(9e4),
-        min_motor_speed: extreme(150.0),
-        min_drum_speed: extreme(3.0),
-        peak_motor_torque: extreme(5000.0),
-        peak_sun_torque: extreme(2e4),
-        peak_current_amp: None,
-        peak_isd: None,
-        motor_speed_drop: None,
-        drum_speed_drop: None,
-        motor_recovery_steps: None,
-        recovery_censored: false,
-        separations_sp: 0,
-        separations_pr: 0,
-        stall_step: None,
-        limited_steps: 0,
-    }
+    peak_stats(1e5 + 1000.0 * i as f64)
 }
 
 impl Backend for Canned {

@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{drumdrive, drumdrive_ok, early_pulse_paper_case, file_text};
+use common::{drumdrive, drumdrive_ok, early_pulse_paper_case, file_text, peak_stats};
 use drumdrive::backends::{Backend, BackendError};
 use drumdrive::integration::{
     Batch, Fate, InstanceInputs, InstanceResult, Integration, Precision, SeriesCase, SeriesOutput,
@@ -15,7 +15,6 @@ use drumdrive::integration::{
 use drumdrive::output::parquet::read_table;
 use drumdrive::sampling::normal::cdf;
 use drumdrive::scenario::Scenario;
-use drumdrive::stats::window::{Extreme, StatRecord};
 use drumdrive::study::directory::StudyDir;
 use drumdrive::study::execute::{run, StudyOptions};
 use drumdrive::study::shard::Shard;
@@ -320,36 +319,6 @@ struct Closed {
     stall_above: f64,
 }
 
-fn stats(peak: f64) -> StatRecord {
-    let extreme = |value: f64| {
-        Some(Extreme {
-            value,
-            step: 10,
-            frac: 0.0,
-            index: 0,
-        })
-    };
-    StatRecord {
-        steady: None,
-        peak_sp: extreme(peak),
-        peak_pr: extreme(9e4),
-        min_motor_speed: extreme(150.0),
-        min_drum_speed: extreme(3.0),
-        peak_motor_torque: extreme(5000.0),
-        peak_sun_torque: extreme(2e4),
-        peak_current_amp: None,
-        peak_isd: None,
-        motor_speed_drop: None,
-        drum_speed_drop: None,
-        motor_recovery_steps: None,
-        recovery_censored: false,
-        separations_sp: 0,
-        separations_pr: 0,
-        stall_step: None,
-        limited_steps: 0,
-    }
-}
-
 impl Backend for Closed {
     fn name(&self) -> &str {
         "closed-form"
@@ -375,7 +344,7 @@ impl Backend for Closed {
                     } else {
                         Fate::Completed
                     },
-                    stats: Some(stats(m0)),
+                    stats: Some(peak_stats(m0)),
                     static_force: 5e4,
                     dt: how.dt,
                     fatigue: None,

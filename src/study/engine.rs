@@ -111,6 +111,17 @@ pub fn integrate_checked(
     Ok(batch)
 }
 
+/// The rayon pool of `threads` worker threads that a study's batches run on.
+pub fn worker_pool(threads: usize) -> Result<rayon::ThreadPool, StudyError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| StudyError::Threads {
+            threads,
+            message: e.to_string(),
+        })
+}
+
 /// Integrates this shard's instances of `plan` on `backend` ([`integrate_checked`]), calling
 /// `sink` with tables of whole chunks (at least [`ROW_GROUP_ROWS`] rows but the last) in
 /// instance order and `progress` with the instances done. Returns the fate counts and, with
@@ -129,13 +140,7 @@ pub fn run_study(
     progress: &mut dyn FnMut(u64),
     round_end: &mut dyn FnMut(&Table, u64) -> bool,
 ) -> Result<Tally, StudyError> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(exec.threads)
-        .build()
-        .map_err(|e| StudyError::Threads {
-            threads: exec.threads,
-            message: e.to_string(),
-        })?;
+    let pool = worker_pool(exec.threads)?;
     let mut indices = exec.shard.instances(plan.instances()).peekable();
     let mut done = 0;
     let window_s = how.window.seconds(how.dt);

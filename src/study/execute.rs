@@ -5,7 +5,7 @@
 //! printing.
 
 use super::directory::{unmixed_summary_metadata, DirError, StudyDir, Summaries};
-use super::engine::{integrate_checked, run_study, Execution, StudyError};
+use super::engine::{integrate_checked, run_study, worker_pool, Execution, StudyError};
 use super::fates::FateCounts;
 use super::plan::StudyPlan;
 use super::resume::{remove_dead_shard_temps, shard_state, ResumeError, ShardState};
@@ -35,6 +35,14 @@ pub struct StudyOptions {
     /// Skip a shard whose files are already complete for this study, after removing what
     /// dead tasks left ([`super::resume`]); redo one that is not complete.
     pub resume: bool,
+}
+
+impl StudyOptions {
+    /// `threads`, or one per available core.
+    pub fn threads_or_all(&self) -> usize {
+        self.threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+    }
 }
 
 /// How far a study has come.
@@ -269,9 +277,7 @@ pub fn dry_run(
         refuse_any_existing(&[&dir.part(opts.shard), &dir.spectra_part(opts.shard)], opts.force)?;
     }
     let how = plan.integration();
-    let threads = opts
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let threads = opts.threads_or_all();
     // A subset study's evaluations: at most runs·N·max_levels, its levels decide.
     let instances = match subset {
         Some(sub) => sub.runs() * sub.samples_per_level() * sub.max_levels(),
@@ -290,13 +296,7 @@ pub fn dry_run(
     let n_to = how.window.n_to.min(PROBE_STEPS);
     let n_from = how.window.n_from * n_to / how.window.n_to.max(1);
     probe_how.window = Window::new(n_from, n_to, how.dt);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| StudyError::Threads {
-            threads,
-            message: e.to_string(),
-        })?;
+    let pool = worker_pool(threads)?;
     // A subset study's level 0 is plain draws of the latent inputs: instance i's stand in.
     let draw = |i: u64| match subset {
         Some(_) => plan.inputs_from_latent(&plan.latent(i)).map(|mut inputs| {
@@ -373,9 +373,7 @@ pub fn run(
     refuse_any_existing(&[&part, &dir.spectra_part(opts.shard)], opts.force)?;
     let instances_dir = OutputDir::create(&dir.instances_dir())?;
     let exec = Execution {
-        threads: opts
-            .threads
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        threads: opts.threads_or_all(),
         chunk: opts.chunk.unwrap_or_else(|| backend.default_batch()),
         shard: opts.shard,
         round: stop_rules.as_ref().map(|s| s.round()),

@@ -30,7 +30,7 @@
 //!   `--resume` are refused.
 
 use super::directory::{unmixed_summary_metadata, StudyDir};
-use super::engine::{integrate_checked, StudyError, ROW_GROUP_ROWS};
+use super::engine::{integrate_checked, worker_pool, StudyError, ROW_GROUP_ROWS};
 use super::execute::{RunStudyError, StudyOptions, StudyProgress, StudyReport};
 use super::fates::FateCounts;
 use super::plan::StudyPlan;
@@ -141,16 +141,8 @@ pub fn run(
     refuse_any_existing(&[&part, &levels_path, &exceedance_path], opts.force)?;
     let instances_dir = OutputDir::create(&dir.instances_dir())?;
     let mut writer = TableWriter::create(&part, &prov.metadata(&Shard::ALL.text()), opts.force)?;
-    let threads = opts
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| StudyError::Threads {
-            threads,
-            message: e.to_string(),
-        })?;
+    let threads = opts.threads_or_all();
+    let pool = worker_pool(threads)?;
     let chunk = opts
         .chunk
         .unwrap_or_else(|| backend.default_batch())

@@ -180,3 +180,35 @@ pub fn file_text(
         })
         .collect()
 }
+
+/// Window statistics with peak sun–planet force `peak` (N) at step 10 and fixed other peaks,
+/// for test backends whose results are made up.
+pub fn peak_stats(peak: f64) -> drumdrive::stats::window::StatRecord {
+    let extreme = |value: f64| {
+        Some(drumdrive::stats::window::Extreme {
+            value,
+            step: 10,
+            frac: 0.0,
+            index: 0,
+        })
+    };
+    drumdrive::stats::window::StatRecord {
+        steady: None,
+        peak_sp: extreme(peak),
+        peak_pr: extreme(9e4),
+        min_motor_speed: extreme(150.0),
+        min_drum_speed: extreme(3.0),
+        peak_motor_torque: extreme(5000.0),
+        peak_sun_torque: extreme(2e4),
+        peak_current_amp: None,
+        peak_isd: None,
+        motor_speed_drop: None,
+        drum_speed_drop: None,
+        motor_recovery_steps: None,
+        recovery_censored: false,
+        separations_sp: 0,
+        separations_pr: 0,
+        stall_step: None,
+        limited_steps: 0,
+    }
+}
