@@ -2,11 +2,11 @@
 //! them with the tables, the scenario and the provenance (`DIR/report.html`), and a manifest
 //! of the figures (`DIR/report.json`).
 //!
-//! - A run's directory (`timeseries.parquet`): the paper's figures ([`run`]), with a second
+//! - A run's directory (`timeseries.parquet`): the paper's figures (module `run`), with a second
 //!   run overlaid by `--compare`.
 //! - A study's directory (`instances/part-*.parquet`): histograms and exceedance curves of the
 //!   peak forces and speed drops with the thresholds, the rank correlations, and a subset
-//!   study's level thresholds ([`study`]).
+//!   study's level thresholds (module `study`).
 //!
 //! The figures go to `DIR/figures/<name>.png` (or `.svg`), [`plot::WIDTH`] × [`plot::HEIGHT`]
 //! px. Every file is written under a temporary name and the set is committed whole

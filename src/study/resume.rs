@@ -2,7 +2,7 @@
 //! preemption, `--requeue`), so a task first asks whether its shard is already done.
 //!
 //! A shard is complete when every file it owns is there for this study: its instances part
-//! passes the checks `summarize` makes of a part ([`check_part`]: every page decodes, the
+//! passes the checks `summarize` makes of a part (`check_part`: every page decodes, the
 //! study id is this study's, it names its shard and holds exactly the shard's instances), and
 //! with `[fatigue]` its spectra part is of the same study, shard and computation; an
 //! unsharded study also owns its summary set. A part of another study is an error: the
