@@ -181,6 +181,8 @@ fn a_run_report_has_every_figure_of_the_paper_and_overlays_a_second_run() {
         "mesh_force_pr_shock",
         "mesh_force_pr_steady",
         "stator_current_a",
+        "stator_current_d",
+        "stator_current_d_zoom",
         "sun_torque_spectrum",
     ] {
         assert!(
@@ -196,6 +198,13 @@ fn a_run_report_has_every_figure_of_the_paper_and_overlays_a_second_run() {
     // The shock window is the scenario's pulse (t = 0.03 s, w = 0.005 s): [t − w/2, t + 2.5·w].
     let pulse = figures.iter().find(|f| f.0 == "figures/motor_speed_pulse.png").unwrap();
     assert!(pulse.2.contains("0.0275–0.0425 s"), "{}", pulse.2);
+    // The isd zoom: the last 50 ms of the steady interval [t/2, t) = [0.015, 0.03) s, which
+    // is shorter, so all of it.
+    let zoom = figures
+        .iter()
+        .find(|f| f.0 == "figures/stator_current_d_zoom.png")
+        .unwrap();
+    assert!(zoom.2.contains("0.0150–0.0300 s"), "{}", zoom.2);
     let html = std::fs::read_to_string(Path::new(&a).join("report.html")).unwrap();
     assert!(html.contains("drumdrive.compute_id"), "no provenance in report.html");
     assert!(
@@ -246,8 +255,12 @@ fn a_study_report_draws_the_distributions_thresholds_and_rank_correlations() {
     for stat in [
         "peak_sp_force_n",
         "peak_pr_force_n",
+        "dyn_factor_sp",
+        "dyn_factor_pr",
         "motor_speed_drop_rad_s",
         "drum_speed_drop_rad_s",
+        "peak_motor_torque_nm",
+        "peak_sun_torque_nm",
     ] {
         for kind in ["histogram", "exceedance"] {
             let file = format!("figures/{kind}_{stat}.png");
@@ -255,6 +268,17 @@ fn a_study_report_draws_the_distributions_thresholds_and_rank_correlations() {
         }
     }
     assert!(names.contains("figures/spearman_peak_sp_force_n.png"), "{names:?}");
+    // The two toleranced inputs are the two that rank highest (the tooth errors are fixed).
+    for input in ["in_load_m0_nm", "in_motor_u_v"] {
+        let file = format!("figures/scatter_peak_sp_force_n_{input}.png");
+        assert!(names.contains(file.as_str()), "no {file}: {names:?}");
+    }
+    assert!(
+        !names
+            .iter()
+            .any(|n| n.starts_with("figures/sobol_") || n.starts_with("figures/rainflow_")),
+        "Sobol or rainflow figures without their outputs: {names:?}"
+    );
     // The threshold is marked in the colour of the first mark, on the histogram and the curve.
     for kind in ["histogram", "exceedance"] {
         let rgb = decode_png(&Path::new(&s).join(format!("figures/{kind}_peak_sp_force_n.png"))).2;
@@ -279,10 +303,95 @@ fn a_subset_study_report_draws_the_level_thresholds() {
     let s = small_study(dir.path(), "sub", subset);
     drumdrive_ok(&["report", &s]);
     let figures = check_png_report(&s);
-    assert!(
-        figures.iter().any(|f| f.0 == "figures/subset_levels.png"),
-        "{figures:?}"
+    for file in ["figures/subset_levels.png", "figures/subset_samples.png"] {
+        assert!(figures.iter().any(|f| f.0 == file), "no {file}: {figures:?}");
+    }
+    // Level 0 in the first colour, level 1 (if the event is rare enough to need it) in the
+    // second; the thresholds as black bars.
+    let rgb = decode_png(&Path::new(&s).join("figures/subset_samples.png")).2;
+    assert!(has_colour(&rgb, COLOURS[0]), "no level-0 samples");
+}
+
+/// The `[fatigue]` section of the CI scenario (`scenarios/gpu-validate.toml`).
+const FATIGUE: &str = r#"
+[fatigue]
+levels = 64
+[fatigue.range]
+mesh_n = [-1.0e4, 3.0e5]
+sun_shaft_nm = [-1.0e4, 6.0e4]
+drum_shaft_nm = [-1.0e4, 3.0e5]
+[fatigue.tooth]
+c_f = 2600.0
+c_h = 1.9e6
+miner = "elementary"
+[fatigue.shaft]
+sun_shear_per_nm = 2.0e3
+drum_shear_per_nm = 4.0e2
+k = 5.0
+n_knee = 2.0e6
+endurance_limit = 2.0e7
+ultimate_strength = 1.0e9
+miner = "elementary"
+"#;
+
+#[test]
+fn a_fatigue_study_report_draws_the_rainflow_matrices_and_engagement_spectra_as_heat_maps() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = small_study(
+        dir.path(),
+        "fat",
+        &format!(
+            "{FIXED}
+{FATIGUE}"
+        ),
     );
+    drumdrive_ok(&["report", &s]);
+    let figures = check_png_report(&s);
+    for name in [
+        "rainflow_sp_force",
+        "rainflow_pr_force",
+        "rainflow_sun_shaft_torque",
+        "rainflow_drum_shaft_torque",
+        "tooth_engagement",
+    ] {
+        let file = format!("figures/{name}.png");
+        assert!(figures.iter().any(|f| f.0 == file), "no {file}: {figures:?}");
+        // The fullest and the emptiest cell take the two ends of the colour scale.
+        let rgb = decode_png(&Path::new(&s).join(&file)).2;
+        for t in [0.0, 1.0] {
+            let c = drumdrive::report::plot::heat(t);
+            assert!(has_colour(&rgb, c), "{file}: no cell of colour {c:?} (t = {t})");
+        }
+    }
+}
+
+#[test]
+fn a_saltelli_study_report_draws_the_sobol_indices() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = small_study(dir.path(), "sal", "instances = 16\ndesign = \"saltelli\"");
+    drumdrive_ok(&["report", &s]);
+    let figures = check_png_report(&s);
+    let sobol = figures.iter().find(|f| f.0 == "figures/sobol_peak_sp_force_n.png");
+    let sobol = sobol.unwrap_or_else(|| panic!("no Sobol figure: {figures:?}"));
+    assert!(sobol.2.contains("S1") && sobol.2.contains("ST"), "{}", sobol.2);
+    let rgb = decode_png(&Path::new(&s).join(&sobol.0)).2;
+    assert!(
+        has_colour(&rgb, COLOURS[0]) && has_colour(&rgb, COLOURS[1]),
+        "S1 and ST bars in two colours"
+    );
+}
+
+#[test]
+fn a_stopped_study_report_draws_the_interval_width_against_instances() {
+    let dir = tempfile::tempdir().unwrap();
+    let stop = FIXED.replace("instances = 40", "instances = 10")
+        + "\n\n[study.stop]\nround = 10\nmax_instances = 30\nrel_half_width = 1e-3\n";
+    let s = small_study(dir.path(), "stop", &stop);
+    drumdrive_ok(&["report", &s]);
+    let figures = check_png_report(&s);
+    let width = figures.iter().find(|f| f.0 == "figures/stop_interval_width.png");
+    let width = width.unwrap_or_else(|| panic!("no interval-width figure: {figures:?}"));
+    assert!(width.2.contains("rel_half_width"), "{}", width.2);
 }
 
 #[test]
@@ -303,4 +412,38 @@ fn a_directory_without_outputs_is_refused_with_the_reason() {
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("holds no timeseries.parquet"), "{stderr}");
+}
+
+#[test]
+fn a_study_report_overlays_a_second_study_and_refuses_a_run_to_compare() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = small_study(dir.path(), "a", FIXED);
+    let b = small_study(dir.path(), "b", &FIXED.replace("instances = 40", "instances = 30"));
+    drumdrive_ok(&["report", &a, "--compare", &b]);
+    let figures = check_png_report(&a);
+    let curve = figures
+        .iter()
+        .find(|f| f.0 == "figures/exceedance_peak_sp_force_n.png")
+        .unwrap();
+    assert!(
+        curve
+            .2
+            .contains("a (40 instances with a value) and b (30 instances with a value)"),
+        "{}",
+        curve.2
+    );
+    for kind in ["histogram", "exceedance"] {
+        let rgb = decode_png(&Path::new(&a).join(format!("figures/{kind}_peak_sp_force_n.png"))).2;
+        assert!(
+            has_colour(&rgb, COLOURS[0]) && has_colour(&rgb, COLOURS[1]),
+            "{kind}: the two studies in two colours"
+        );
+        // The threshold's mark takes the colour after the two studies'.
+        assert!(has_colour(&rgb, COLOURS[2]), "{kind}: no threshold mark");
+    }
+    let run = short_run(dir.path(), "r", ("", ""));
+    let out = drumdrive(&["report", &a, "--compare", &run]);
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("holds no instances/part-*.parquet"), "{stderr}");
 }

@@ -61,10 +61,15 @@ enum Command {
         backend: BackendOptions,
     },
     /// Print the natural frequencies of the linearised system, the mesh frequency and the RK4
-    /// step limits.
+    /// step limits; with --campbell also draw the Campbell diagram and list its crossings.
     Modes {
         /// Scenario file (TOML).
         scenario: PathBuf,
+        /// Draw the Campbell diagram (natural frequencies at mean mesh stiffness against motor
+        /// speed from standstill to synchronous, with mesh orders 1–6 and the motor and sun
+        /// rotation orders) to FILE, 1200 × 800 px, .png or .svg, and list every crossing.
+        #[arg(long, value_name = "FILE")]
+        campbell: Option<PathBuf>,
     },
     /// Run the scenario's [study]: one Parquet row per instance plus summaries.
     Study {
@@ -162,7 +167,8 @@ enum Command {
     Report {
         /// The output directory of `run` (timeseries.parquet) or of `study` or `summarize`.
         dir: PathBuf,
-        /// Another run's output directory, overlaid on the run's figures.
+        /// Another output directory of the same kind, overlaid: a run on the run's figures, a
+        /// study's distributions on the study's histograms and exceedance curves.
         #[arg(long, value_name = "DIR2")]
         compare: Option<PathBuf>,
         /// Figure file format.
@@ -224,7 +230,7 @@ pub fn main() -> ExitCode {
                     run::run_study_instance(&scenario, &out, force, quiet, &replay, b.as_ref())
                 }
             }),
-        Command::Modes { scenario } => modes::modes(&scenario),
+        Command::Modes { scenario, campbell } => modes::modes(&scenario, campbell.as_deref()),
         Command::Study {
             scenario,
             out,

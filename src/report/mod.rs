@@ -13,11 +13,15 @@
 //! ([`crate::output::files::commit`]); figures of an earlier report that this one does not
 //! write are removed, so `figures/` holds what `report.json` lists.
 
+pub mod campbell;
+mod fatigue_maps;
 pub mod html;
 pub mod manifest;
 pub mod plot;
 mod run;
+mod sensitivity;
 pub mod spectrum;
+mod stopping;
 mod study;
 
 use crate::output::files::{commit, Staged, TempFile};
@@ -36,7 +40,7 @@ pub enum ReportError {
     /// DIR is not an output directory of `run` or `study`.
     #[error("report {}: {} holds neither timeseries.parquet nor instances/part-*.parquet", dir.display(), dir.display())]
     NothingToReport { dir: PathBuf },
-    /// `--compare` names something that is not a run, or is given for a study.
+    /// `--compare` names a directory of another kind than DIR, or one without outputs.
     #[error("report --compare {}: {reason}", dir.display())]
     Compare { dir: PathBuf, reason: String },
     /// A file lacks a key-value metadata entry it needs.
@@ -90,12 +94,18 @@ pub fn report(dir: &Path, compare: Option<&Path>, format: Format) -> Result<Vec<
         run::contents(dir, compare)?
     } else if !study::parts(dir)?.is_empty() {
         if let Some(other) = compare {
-            return Err(ReportError::Compare {
-                dir: other.to_owned(),
-                reason: format!("--compare overlays runs; {} is a study", dir.display()),
-            });
+            if study::parts(other)?.is_empty() {
+                return Err(ReportError::Compare {
+                    dir: other.to_owned(),
+                    reason: format!(
+                        "{} is a study and {} holds no instances/part-*.parquet",
+                        dir.display(),
+                        other.display()
+                    ),
+                });
+            }
         }
-        study::contents(dir)?
+        study::contents(dir, compare)?
     } else {
         return Err(ReportError::NothingToReport { dir: dir.to_owned() });
     };

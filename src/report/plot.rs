@@ -65,6 +65,17 @@ pub struct Bar {
     pub colour: usize,
 }
 
+/// A heat-map cell from (`x0`, `y0`) to (`x1`, `y1`), in data units, coloured by `value` on
+/// the chart's logarithmic colour scale (cells with `value ≤ 0` are left white).
+#[derive(Debug, Clone)]
+pub struct Cell {
+    pub x0: f64,
+    pub x1: f64,
+    pub y0: f64,
+    pub y1: f64,
+    pub value: f64,
+}
+
 /// A vertical line over the whole plot at `x`, with a label in the legend.
 #[derive(Debug, Clone)]
 pub struct Mark {
@@ -91,6 +102,15 @@ pub struct Chart {
     /// Black dots, data units.
     pub points: Vec<(f64, f64)>,
     pub marks: Vec<Mark>,
+    /// Point series drawn as small dots in their colour, with a legend entry if labelled.
+    pub scatter: Vec<Line>,
+    /// Legend entries for the bars: (label, colour index).
+    pub bar_legend: Vec<(String, usize)>,
+    /// Heat-map cells, coloured from the smallest to the largest positive value on a log₁₀
+    /// scale that a colour bar at the right explains.
+    pub cells: Vec<Cell>,
+    /// The colour bar's title (what a cell's value is), used with `cells`.
+    pub cell_label: String,
     /// Names of the y positions 0, 1, …, n − 1 (a horizontal bar chart); empty: numbers.
     pub y_names: Vec<String>,
 }
@@ -184,10 +204,14 @@ fn ranges(chart: &Chart) -> ((f64, f64), (f64, f64)) {
     let line_points = chart.lines.iter().flat_map(|l| l.points.iter().copied());
     let bar_points = chart.bars.iter().flat_map(|b| [(b.x0, b.y0), (b.x1, b.y1)]);
     let segment_points = chart.segments.iter().flat_map(|(a, b)| [*a, *b]);
+    let scatter_points = chart.scatter.iter().flat_map(|l| l.points.iter().copied());
+    let cell_points = chart.cells.iter().flat_map(|c| [(c.x0, c.y0), (c.x1, c.y1)]);
     let points: Vec<(f64, f64)> = line_points
         .chain(bar_points)
         .chain(segment_points)
         .chain(chart.points.iter().copied())
+        .chain(scatter_points)
+        .chain(cell_points)
         .collect();
     let in_x = |x: f64| chart.x_range.is_none_or(|(lo, hi)| x >= lo && x <= hi);
     let x = chart
@@ -219,6 +243,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, chart: &Chart) -> Res
     let mut ctx = ChartBuilder::on(root)
         .caption(&chart.title, ("sans-serif", 28))
         .margin(20)
+        .margin_right(if chart.cells.is_empty() { 20 } else { COLOUR_BAR_MARGIN })
         .x_label_area_size(60)
         .y_label_area_size(if chart.y_names.is_empty() { 110 } else { 320 })
         .build_cartesian_2d(x0..x1, y0..y1)
@@ -250,6 +275,15 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, chart: &Chart) -> Res
         .draw()
         .map_err(err)?;
     let colour = |i: usize| COLOURS[i % COLOURS.len()];
+    let scale = cell_scale(&chart.cells);
+    if let Some((lo, hi)) = scale {
+        let cells = chart.cells.iter().filter(|c| c.value > 0.0).filter_map(|c| {
+            let (b0, b1) = (plotted(chart, c.y0)?, plotted(chart, c.y1)?);
+            let t = unit_interval(c.value.log10(), lo, hi);
+            Some(Rectangle::new([(c.x0, b0), (c.x1, b1)], heat(t).filled()))
+        });
+        ctx.draw_series(cells).map_err(err)?;
+    }
     for bar in &chart.bars {
         let (Some(b0), Some(b1)) = (plotted(chart, bar.y0), plotted(chart, bar.y1)) else {
             continue;
@@ -259,6 +293,14 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, chart: &Chart) -> Res
             .map_err(err)?;
     }
     let mut legend = false;
+    for (label, i) in &chart.bar_legend {
+        let c = colour(*i).mix(0.7);
+        legend = true;
+        ctx.draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
+            .map_err(err)?
+            .label(label)
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], c.filled()));
+    }
     for line in &chart.lines {
         let c = colour(line.colour);
         let points = line
@@ -297,6 +339,20 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, chart: &Chart) -> Res
         .iter()
         .filter_map(|&(x, y)| Some(Circle::new((x, plotted(chart, y)?), 5, BLACK.filled())));
     ctx.draw_series(points).map_err(err)?;
+    for series in &chart.scatter {
+        let c = colour(series.colour);
+        let dots = series
+            .points
+            .iter()
+            .filter_map(|&(x, y)| Some(Circle::new((x, plotted(chart, y)?), 3, c.mix(0.8).filled())));
+        let drawn = ctx.draw_series(dots).map_err(err)?;
+        if let Some(label) = &series.label {
+            legend = true;
+            drawn
+                .label(label)
+                .legend(move |(x, y)| Circle::new((x + 12, y), 5, c.filled()));
+        }
+    }
     if legend {
         ctx.configure_series_labels()
             .background_style(WHITE.mix(0.85))
@@ -307,12 +363,87 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, chart: &Chart) -> Res
             .map_err(err)?;
     }
     let (columns, rows) = ctx.plotting_area().get_pixel_range();
+    if let Some((lo, hi)) = scale {
+        colour_bar(
+            root,
+            (columns.end + 30, rows.start, rows.end),
+            (lo, hi),
+            &chart.cell_label,
+        )
+        .map_err(err)?;
+    }
     Ok(Frame {
         columns: (columns.start, columns.end),
         rows: (rows.start, rows.end),
         x: (x0, x1),
         y: (y0, y1),
     })
+}
+
+/// The right margin of a chart with a colour bar, px.
+const COLOUR_BAR_MARGIN: u32 = 190;
+
+/// The log₁₀ of the smallest and largest positive cell value (equal ones widened by 1), or
+/// `None` without a positive value.
+fn cell_scale(cells: &[Cell]) -> Option<(f64, f64)> {
+    let logs = cells
+        .iter()
+        .filter(|c| c.value > 0.0 && c.value.is_finite())
+        .map(|c| c.value.log10());
+    let (lo, hi) = logs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    match lo <= hi {
+        true if hi > lo => Some((lo, hi)),
+        true => Some((lo - 0.5, hi + 0.5)),
+        false => None,
+    }
+}
+
+/// `v` mapped from [lo, hi] to [0, 1].
+fn unit_interval(v: f64, lo: f64, hi: f64) -> f64 {
+    ((v - lo) / (hi - lo)).clamp(0.0, 1.0)
+}
+
+/// The colour at `t` ∈ [0, 1] of a viridis-like map (dark blue, teal, green, yellow),
+/// linear between five stops: it reads in grey too and is kind to colour-blind eyes.
+pub fn heat(t: f64) -> RGBColor {
+    const STOPS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let x = t.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
+    let i = (x.floor() as usize).min(STOPS.len() - 2);
+    let f = x - i as f64;
+    let mix = |a: f64, b: f64| (a + f * (b - a)).round() as u8;
+    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// The colour bar of a heat map at pixel column `x`, from row `top` to `bottom`: the log₁₀
+/// scale `(lo, hi)` in 64 steps, its ends and middle labelled as values, `title` above it.
+fn colour_bar<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    (x, top, bottom): (i32, i32, i32),
+    (lo, hi): (f64, f64),
+    title: &str,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    const STEPS: i32 = 64;
+    let height = (bottom - top).max(STEPS);
+    for k in 0..STEPS {
+        let (r0, r1) = (bottom - height * (k + 1) / STEPS, bottom - height * k / STEPS);
+        let t = (k as f64 + 0.5) / STEPS as f64;
+        root.draw(&Rectangle::new([(x, r0), (x + 24, r1)], heat(t).filled()))?;
+    }
+    root.draw(&Rectangle::new([(x, bottom - height), (x + 24, bottom)], BLACK))?;
+    let style = ("sans-serif", 16).into_font();
+    for (t, row) in [(0.0, bottom), (0.5, bottom - height / 2), (1.0, bottom - height)] {
+        let value = 10f64.powf(lo + t * (hi - lo));
+        root.draw(&Text::new(format!("{value:.3e}"), (x + 30, row - 8), style.clone()))?;
+    }
+    root.draw(&Text::new(title.to_owned(), (x - 10, top - 24), style))?;
+    Ok(())
 }
 
 /// At most `2·buckets` points of `(x, y)` (x ascending) that keep each bucket's smallest and
@@ -441,6 +572,54 @@ mod tests {
             "curve rows {top}..{bottom}, area {:?}",
             frame.rows
         );
+    }
+
+    /// Two heat-map cells, 1 and 100 cycles, are filled with the two ends of the colour scale
+    /// at the pixels the frame maps their centres to; a zero cell is left white (or the grid's
+    /// light grey).
+    #[test]
+    fn heat_map_cells_take_their_colour_on_the_log_scale() {
+        let cell = |x0: f64, value: f64| Cell {
+            x0,
+            x1: x0 + 1.0,
+            y0: 0.0,
+            y1: 1.0,
+            value,
+        };
+        let chart = Chart {
+            cells: vec![cell(0.0, 1.0), cell(1.0, 100.0), cell(2.0, 0.0), cell(3.0, 10.0)],
+            cell_label: "cycles".into(),
+            ..Chart::default()
+        };
+        let (bytes, frame) = render(&chart, Format::Png).unwrap();
+        let mut reader = png::Decoder::new(std::io::Cursor::new(bytes)).read_info().unwrap();
+        let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
+        reader.next_frame(&mut rgb).unwrap();
+        let pixel = |x: f64, y: f64| {
+            let (c0, c1) = frame.columns;
+            let (r0, r1) = frame.rows;
+            let col = c0 + ((x - frame.x.0) / (frame.x.1 - frame.x.0) * (c1 - c0) as f64) as i32;
+            let row = r0 + ((frame.y.1 - y) / (frame.y.1 - frame.y.0) * (r1 - r0) as f64) as i32;
+            let at = ((row as u32 * WIDTH + col as u32) * 3) as usize;
+            RGBColor(rgb[at], rgb[at + 1], rgb[at + 2])
+        };
+        assert_eq!(pixel(0.3, 0.3), heat(0.0));
+        assert_eq!(pixel(1.3, 0.3), heat(1.0));
+        assert_eq!(pixel(3.3, 0.3), heat(0.5));
+        let RGBColor(r, g, b) = pixel(2.3, 0.3);
+        assert!(
+            r.min(g).min(b) > 180,
+            "the zero cell is ({r}, {g}, {b}), not white or grid grey"
+        );
+    }
+
+    #[test]
+    fn the_colour_scale_runs_through_its_stops() {
+        assert_eq!(heat(0.0), RGBColor(68, 1, 84));
+        assert_eq!(heat(0.5), RGBColor(33, 145, 140));
+        assert_eq!(heat(1.0), RGBColor(253, 231, 37));
+        assert_eq!(heat(-1.0), heat(0.0));
+        assert_eq!(heat(0.125), RGBColor(64, 42, 112));
     }
 
     #[test]

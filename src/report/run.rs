@@ -1,5 +1,6 @@
-//! The figures of a single run (the paper's): speeds, torque, mesh forces, the phase current
-//! and the spectrum of the sun-shaft torque, each over the whole run and, where the scenario
+//! The figures of a single run (the paper's): speeds, torque, mesh forces, the phase current,
+//! `isd` in the synchronous frame (whole run and a 50 ms zoom at the end of the steady
+//! interval) and the spectrum of the sun-shaft torque, each over the whole run and, where the scenario
 //! has a pulse, around the first one. With `--compare`, a second run on the same axes.
 //!
 //! Windows come from the scenario in the file's metadata: the first `[[load.pulse]]` at `t`
@@ -18,6 +19,13 @@ use std::path::{Path, PathBuf};
 
 /// Points per curve kept by [`envelope`] (pairs per bucket).
 const BUCKETS: usize = 1500;
+
+/// The column of `isd`, the stator current's d component in the synchronous frame (A; d-q
+/// motors only, MODEL.md §1b).
+const ISD: &str = "stator_current_d_a";
+
+/// The length of the `isd` zoom at the end of the steady interval, s.
+const ZOOM_S: f64 = 0.05;
 
 /// One run's timeseries with its scenario and the name it has in legends.
 struct RunData {
@@ -141,6 +149,32 @@ pub(super) fn contents(dir: &Path, compare: Option<&Path>) -> Result<Contents, R
         if main.has(column) {
             figures.push(time_figure(name, title, shows, &runs, &[(column, "")], None)?);
         }
+    }
+    if main.has(ISD) {
+        figures.push(time_figure(
+            "stator_current_d",
+            ("Stator current isd in the synchronous frame", "isd"),
+            "the d component isd of the stator current space vector in the synchronous frame over the whole run",
+            &runs,
+            &[(ISD, "")],
+            None,
+        )?);
+        let (start, end) = main.steady_interval();
+        let window = ((end - ZOOM_S).max(start), end);
+        let shows = format!(
+            "isd over the last {} ms of the steady interval before the first pulse (all of it if shorter), {:.4}–{:.4} s",
+            ZOOM_S * 1e3,
+            window.0,
+            window.1
+        );
+        figures.push(time_figure(
+            "stator_current_d_zoom",
+            ("Stator current isd at the end of the steady interval", "isd"),
+            &shows,
+            &runs,
+            &[(ISD, "")],
+            Some(window),
+        )?);
     }
     if let Some(window) = shock {
         let shows = format!(

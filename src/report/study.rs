@@ -1,25 +1,37 @@
-//! The figures of a study: for the peak mesh forces and the speed drops a histogram and the
-//! empirical exceedance curve `P(X ≥ x)` (log y), each threshold of `exceedance.parquet` on
-//! the statistic marked and, on the curve, its estimate with the Clopper–Pearson 95 % band;
-//! the Spearman rank correlations of the inputs with `peak_sp_force_n`; and for a subset
-//! study the level thresholds of every run.
+//! The figures of a study, each where its outputs allow it:
+//! - for the peak mesh forces, dynamic factors, speed drops and peak torques a histogram and
+//!   the empirical exceedance curve `P(X ≥ x)` (log y), each threshold of `exceedance.parquet`
+//!   on the statistic marked and, on the curve, its estimate with the Clopper–Pearson 95 %
+//!   band;
+//! - from `sensitivity.parquet`: the Spearman rank correlations of the inputs with
+//!   `peak_sp_force_n`, the Sobol indices of a Saltelli study, and scatters of
+//!   `peak_sp_force_n` against the two inputs ranking highest (module `sensitivity`);
+//! - from `spectra.parquet`: the rainflow range–mean matrices and the tooth engagement
+//!   spectra as heat maps (module `fatigue_maps`);
+//! - for a subset study the level thresholds of every run and the conditional samples of
+//!   each level; for a stopped study the interval width against instances (module
+//!   `stopping`).
 
 use super::html::sig6;
 use super::plot::{Bar, Chart, Line, Mark};
-use super::{unit, Contents, Figure, ReportError};
+use super::sensitivity::{sobol_bars, top_input_scatters, RANKED};
+use super::{fatigue_maps, scenario_of, stopping, unit, Contents, Figure, ReportError};
 use crate::output::parquet::{read_table, ReadTable};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// The statistics drawn, in order.
-const STATISTICS: [&str; 4] = [
+/// The statistics drawn, in order: the peak mesh forces, their dynamic factors, the speed
+/// drops and the peak torques.
+const STATISTICS: [&str; 8] = [
     "peak_sp_force_n",
     "peak_pr_force_n",
+    "dyn_factor_sp",
+    "dyn_factor_pr",
     "motor_speed_drop_rad_s",
     "drum_speed_drop_rad_s",
+    "peak_motor_torque_nm",
+    "peak_sun_torque_nm",
 ];
-
-/// The statistic whose rank correlations are drawn.
-const RANKED: &str = "peak_sp_force_n";
 
 /// `dir/instances/part-*.parquet`, sorted by name; none if there is no `instances/`.
 pub(super) fn parts(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
@@ -76,10 +88,50 @@ fn thresholds(t: &ReadTable) -> Result<Vec<Threshold>, ReportError> {
         .collect())
 }
 
-/// The figures, metadata and tables of the study in `dir`.
-pub(super) fn contents(dir: &Path) -> Result<Contents, ReportError> {
+/// The finite values of `statistic` in `tables`, sorted.
+fn finite_values(tables: &[ReadTable], statistic: &str) -> Result<Vec<f64>, ReportError> {
+    let mut values = Vec::new();
+    for t in tables {
+        if t.column_names().contains(&statistic) {
+            values.extend(
+                t.opt_f64_column(statistic)?
+                    .into_iter()
+                    .flatten()
+                    .filter(|v| v.is_finite()),
+            );
+        }
+    }
+    values.sort_by(f64::total_cmp);
+    Ok(values)
+}
+
+/// A study's instance values of each statistic with the name its legend gives it.
+struct Sample {
+    label: String,
+    values: Vec<f64>,
+}
+
+/// The name of `dir` in legends: its last component.
+fn label(dir: &Path) -> String {
+    dir.file_name()
+        .map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned())
+}
+
+/// The parts of the study in `dir`, read.
+fn read_parts(dir: &Path) -> Result<(Vec<PathBuf>, Vec<ReadTable>), ReportError> {
     let parts = parts(dir)?;
-    let tables: Vec<ReadTable> = parts.iter().map(|p| read_table(p)).collect::<Result<_, _>>()?;
+    let tables = parts.iter().map(|p| read_table(p)).collect::<Result<_, _>>()?;
+    Ok((parts, tables))
+}
+
+/// The figures, metadata and tables of the study in `dir`, with the distributions of the
+/// study in `compare` overlaid on the histograms and exceedance curves.
+pub(super) fn contents(dir: &Path, compare: Option<&Path>) -> Result<Contents, ReportError> {
+    let (parts, tables) = read_parts(dir)?;
+    let other = match compare {
+        Some(d) => Some((label(d), read_parts(d)?.1)),
+        None => None,
+    };
     let optional = |name: &str| -> Result<Option<ReadTable>, ReportError> {
         let path = dir.join(name);
         Ok(match path.is_file() {
@@ -98,32 +150,42 @@ pub(super) fn contents(dir: &Path) -> Result<Contents, ReportError> {
     };
     let mut figures = Vec::new();
     for statistic in STATISTICS {
-        let mut values = Vec::new();
-        for t in &tables {
-            if t.column_names().contains(&statistic) {
-                values.extend(
-                    t.opt_f64_column(statistic)?
-                        .into_iter()
-                        .flatten()
-                        .filter(|v| v.is_finite()),
-                );
-            }
+        let mut samples = vec![Sample {
+            label: label(dir),
+            values: finite_values(&tables, statistic)?,
+        }];
+        if let Some((label, other)) = &other {
+            samples.push(Sample {
+                label: label.clone(),
+                values: finite_values(other, statistic)?,
+            });
         }
-        if values.is_empty() {
+        samples.retain(|s| !s.values.is_empty());
+        if samples.is_empty() {
             continue;
         }
-        values.sort_by(f64::total_cmp);
         let marks: Vec<&Threshold> = limits.iter().filter(|l| l.statistic == statistic).collect();
-        figures.push(histogram(statistic, &values, &marks));
-        figures.push(exceedance_curve(statistic, &values, &marks));
+        figures.push(histogram(statistic, &samples, &marks));
+        figures.push(exceedance_curve(statistic, &samples, &marks));
     }
     if let Some(t) = &sensitivity {
-        if let Some(f) = correlations(t)? {
-            figures.push(f);
-        }
+        figures.extend(correlations(t)?);
+        figures.extend(sobol_bars(t)?);
+        figures.extend(top_input_scatters(t, &tables)?);
     }
+    if let Some(t) = &optional("spectra.parquet")? {
+        figures.extend(fatigue_maps::figures(t)?);
+    }
+    let scenario = scenario_of(&parts[0], &tables[0])?;
+    let study = scenario.study();
     if let Some(t) = &subset {
         figures.push(levels(t)?);
+        if let Some(config) = study.and_then(|s| s.subset.as_ref()) {
+            figures.extend(conditional_samples(&tables, t, &config.statistic)?);
+        }
+    }
+    if let (Some(t), Some(config)) = (&stop, study.and_then(|s| s.stop.as_ref())) {
+        figures.extend(stopping::interval_width(t, config)?);
     }
     let metadata = summary.as_ref().unwrap_or(&tables[0]).metadata().clone();
     let named = [
@@ -154,80 +216,130 @@ fn threshold_label(l: &Threshold) -> String {
     }
 }
 
-/// The vertical marks of `marks`, colours from 1 on.
-fn threshold_marks(marks: &[&Threshold]) -> Vec<Mark> {
+/// The vertical marks of `marks`, in the colours after the `samples` drawn.
+fn threshold_marks(marks: &[&Threshold], samples: usize) -> Vec<Mark> {
     marks
         .iter()
         .enumerate()
         .map(|(i, l)| Mark {
             x: l.value,
             label: threshold_label(l),
-            colour: i + 1,
+            colour: i + samples,
         })
         .collect()
 }
 
-/// The histogram of `values` (sorted): ⌈√n⌉ bins, 10 to 50, over their range.
-fn histogram(statistic: &str, values: &[f64], marks: &[&Threshold]) -> Figure {
-    let n = values.len();
+/// The histogram of each sample (values sorted): ⌈√n⌉ bins of the first, 10 to 50, over the
+/// range of all. One sample: instances per bin. Two (`--compare`): the fraction of each
+/// sample's instances per bin, the second's bars beside the first's in each bin.
+fn histogram(statistic: &str, samples: &[Sample], marks: &[&Threshold]) -> Figure {
+    let n = samples[0].values.len();
     let bins = ((n as f64).sqrt().ceil() as usize).clamp(10, 50);
-    let (lo, hi) = (values[0], values[n - 1]);
-    let width = if hi > lo { (hi - lo) / bins as f64 } else { 1.0 };
-    let mut counts = vec![0u64; bins];
-    for v in values {
-        counts[(((v - lo) / width) as usize).min(bins - 1)] += 1;
-    }
-    let bars = counts
+    let lo = samples.iter().map(|s| s.values[0]).fold(f64::INFINITY, f64::min);
+    let hi = samples
         .iter()
-        .enumerate()
-        .map(|(i, &c)| Bar {
-            x0: lo + i as f64 * width,
-            x1: lo + (i + 1) as f64 * width,
-            y0: 0.0,
-            y1: c as f64,
-            colour: 0,
-        })
-        .collect();
+        .map(|s| s.values[s.values.len() - 1])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let width = if hi > lo { (hi - lo) / bins as f64 } else { 1.0 };
+    let share = 1.0 / samples.len() as f64;
+    let mut bars = Vec::new();
+    for (k, sample) in samples.iter().enumerate() {
+        let mut counts = vec![0u64; bins];
+        for v in &sample.values {
+            counts[(((v - lo) / width) as usize).min(bins - 1)] += 1;
+        }
+        let scale = match samples.len() {
+            1 => 1.0,
+            _ => 1.0 / sample.values.len() as f64,
+        };
+        bars.extend(counts.iter().enumerate().map(|(i, &c)| {
+            let x0 = lo + (i as f64 + k as f64 * share) * width;
+            Bar {
+                x0,
+                x1: x0 + share * width,
+                y0: 0.0,
+                y1: c as f64 * scale,
+                colour: k,
+            }
+        }));
+    }
+    let (y_label, bar_legend, of) = match samples {
+        [one] => (
+            "instances",
+            Vec::new(),
+            format!("the {} instances with a value", one.values.len()),
+        ),
+        _ => (
+            "fraction of instances",
+            samples.iter().enumerate().map(|(k, s)| (s.label.clone(), k)).collect(),
+            samples
+                .iter()
+                .map(|s| format!("{} ({} instances)", s.label, s.values.len()))
+                .collect::<Vec<_>>()
+                .join(" and "),
+        ),
+    };
     Figure {
         name: format!("histogram_{statistic}"),
-        shows: format!("the histogram of {statistic} over the {n} instances with a value, in {bins} bins, with the thresholds of exceedance.parquet on it marked"),
+        shows: format!("the histogram of {statistic} over {of}, in {bins} bins, with the thresholds of exceedance.parquet on it marked"),
         chart: Chart {
             title: format!("Histogram of {statistic}"),
             x_label: format!("{statistic}, {}", unit(statistic)),
-            y_label: "instances".to_owned(),
+            y_label: y_label.to_owned(),
             bars,
-            marks: threshold_marks(marks),
+            bar_legend,
+            marks: threshold_marks(marks, samples.len()),
             ..Chart::default()
         },
     }
 }
 
 /// The empirical exceedance curve `P(X ≥ x) = (n − i)/n` at the i-th smallest value (from
-/// 0), log y, with each threshold's estimate and its Clopper–Pearson band at the threshold.
-fn exceedance_curve(statistic: &str, values: &[f64], marks: &[&Threshold]) -> Figure {
-    let n = values.len();
-    let points = values
+/// 0) of each sample, log y, with each threshold's estimate (of the first sample, the
+/// report's study) and its Clopper–Pearson band at the threshold.
+fn exceedance_curve(statistic: &str, samples: &[Sample], marks: &[&Threshold]) -> Figure {
+    let lines = samples
         .iter()
         .enumerate()
-        .map(|(i, &v)| (v, (n - i) as f64 / n as f64))
+        .map(|(k, s)| {
+            let n = s.values.len();
+            Line {
+                label: Some(match samples.len() {
+                    1 => "1 − ECDF".to_owned(),
+                    _ => format!("{}: 1 − ECDF", s.label),
+                }),
+                colour: k,
+                points: s
+                    .values
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &v)| (v, (n - i) as f64 / n as f64))
+                    .collect(),
+            }
+        })
         .collect();
     let segments = marks
         .iter()
         .filter_map(|l| l.band.map(|(lo, hi)| ((l.value, lo), (l.value, hi))))
         .collect();
     let points_p = marks.iter().filter_map(|l| l.p.map(|p| (l.value, p))).collect();
+    let of = samples
+        .iter()
+        .map(|s| format!("{} ({} instances with a value)", s.label, s.values.len()))
+        .collect::<Vec<_>>()
+        .join(" and ");
     Figure {
         name: format!("exceedance_{statistic}"),
-        shows: format!("the empirical exceedance curve P(X ≥ x) of {statistic} over the {n} instances with a value (log scale), each threshold marked with its estimate and Clopper–Pearson 95 % band"),
+        shows: format!("the empirical exceedance curve P(X ≥ x) of {statistic} over {of} (log scale), each threshold marked with its estimate and Clopper–Pearson 95 % band"),
         chart: Chart {
             title: format!("Exceedance of {statistic}"),
             x_label: format!("{statistic}, {}", unit(statistic)),
             y_label: "P(X ≥ x)".to_owned(),
             log_y: true,
-            lines: vec![Line { label: Some("1 − ECDF".to_owned()), colour: 0, points }],
+            lines,
             segments,
             points: points_p,
-            marks: threshold_marks(marks),
+            marks: threshold_marks(marks, samples.len()),
             ..Chart::default()
         },
     }
@@ -315,4 +427,77 @@ fn levels(t: &ReadTable) -> Result<Figure, ReportError> {
             ..Chart::default()
         },
     })
+}
+
+/// A subset study's samples: the response `statistic` of every evaluation of each level,
+/// coloured by level, against the level (each run in its own band of width 0.8/R around the
+/// level, the samples in evaluation order), with each run's level threshold as a black bar
+/// across its band. Evaluations with an infinite response (stalled, diverged, invalid) are
+/// left out; `None` without a finite one.
+fn conditional_samples(
+    parts: &[ReadTable],
+    subset: &ReadTable,
+    statistic: &str,
+) -> Result<Option<Figure>, ReportError> {
+    let mut samples: Vec<(i64, i64, f64)> = Vec::new();
+    for t in parts {
+        let (run, level) = (t.i64_column("run")?, t.i64_column("level")?);
+        let response = t.opt_f64_column(statistic)?;
+        for i in 0..t.num_rows() {
+            if let Some(r) = response[i].filter(|r| r.is_finite()) {
+                samples.push((run[i], level[i], r));
+            }
+        }
+    }
+    if samples.is_empty() {
+        return Ok(None);
+    }
+    let runs = 1 + samples.iter().map(|s| s.0).max().unwrap_or(0).max(0);
+    let band = |run: i64, level: i64| {
+        let width = 0.8 / runs as f64;
+        let start = level as f64 - 0.4 + run as f64 * width;
+        (start, start + width)
+    };
+    let mut by_level: Vec<Line> = Vec::new();
+    let mut seen: BTreeMap<(i64, i64), usize> = BTreeMap::new();
+    let mut counts: BTreeMap<(i64, i64), usize> = BTreeMap::new();
+    for &(run, level, _) in &samples {
+        *counts.entry((run, level)).or_default() += 1;
+    }
+    for &(run, level, response) in &samples {
+        let l = level.max(0) as usize;
+        while by_level.len() <= l {
+            let k = by_level.len();
+            by_level.push(Line {
+                label: Some(format!("level {k}")),
+                colour: k,
+                points: Vec::new(),
+            });
+        }
+        let k = seen.entry((run, level)).or_default();
+        let (a, b) = band(run, level);
+        let x = a + (b - a) * (*k as f64 + 0.5) / counts[&(run, level)] as f64;
+        *k += 1;
+        by_level[l].points.push((x, response));
+    }
+    let (run, level) = (subset.i64_column("run")?, subset.i64_column("level")?);
+    let threshold = subset.f64_column("threshold")?;
+    let segments = (0..subset.num_rows())
+        .map(|i| {
+            let (a, b) = band(run[i], level[i]);
+            ((a, threshold[i]), (b, threshold[i]))
+        })
+        .collect();
+    Ok(Some(Figure {
+        name: "subset_samples".to_owned(),
+        shows: format!("the {} evaluations of the subset simulation with a finite {statistic}, by level (each run in its own band), with each run's level threshold (subset.parquet) as a black bar", samples.len()),
+        chart: Chart {
+            title: format!("Subset simulation: conditional samples of {statistic}"),
+            x_label: "level".to_owned(),
+            y_label: format!("{statistic}, {}", unit(statistic)),
+            scatter: by_level,
+            segments,
+            ..Chart::default()
+        },
+    }))
 }
