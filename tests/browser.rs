@@ -13,7 +13,8 @@
 mod common;
 
 use arrow::datatypes::DataType;
-use common::{drumdrive_ok, early_pulse_paper_case};
+use common::drumdrive_ok;
+use common::figures::{short_run, small_study, variance, FIXED};
 use drumdrive::output::parquet::read_table;
 use drumdrive::report::html::sig6;
 use headless_chrome::browser::tab::Tab;
@@ -23,54 +24,6 @@ use headless_chrome::{Browser, LaunchOptions};
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-
-/// The loaded paper case with its pulse at 30–35 ms, run for 60 ms (3000 steps).
-fn short_run(dir: &Path, name: &str) -> String {
-    let text = early_pulse_paper_case().replace("t_end = 2.0 ", "t_end = 0.06 ");
-    assert!(text.contains("t_end = 0.06 "), "the paper case's t_end moved");
-    let path = dir.join(format!("{name}.toml"));
-    std::fs::write(&path, text).unwrap();
-    let out = dir.join(name);
-    drumdrive_ok(&["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
-    out.to_str().unwrap().to_owned()
-}
-
-/// A 20 ms study window around the moved pulse, M0 and U toleranced, 40 random instances and
-/// one threshold (as `small_study` of tests/report.rs with its `FIXED` section).
-fn small_study(dir: &Path, name: &str) -> String {
-    let mut text = early_pulse_paper_case();
-    text.push_str(
-        r#"
-[study]
-seed = 7
-t_from = 0.02
-t_to = 0.04
-max_compression_m = 1e-3
-instances = 40
-design = "random"
-
-[[study.threshold]]
-statistic = "peak_sp_force_n"
-op = ">"
-value = 1.05e5
-
-[study.tolerances]
-"load.m0" = { dist = "normal", rel_sd = 0.1, min = 50000.0, max = 90000.0 }
-"motor.u" = { dist = "normal", rel_sd = 0.03, min = 592.0, max = 724.0 }
-"#,
-    );
-    let path = dir.join(format!("{name}.toml"));
-    std::fs::write(&path, text).unwrap();
-    let out = dir.join(name);
-    drumdrive_ok(&[
-        "study",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
-    out.to_str().unwrap().to_owned()
-}
 
 /// A headless Chromium, or why none started. Without the sandbox: as root (CI containers)
 /// Chromium refuses to start with it, and the pages opened are the test's own files.
@@ -247,12 +200,6 @@ fn png_grey(bytes: &[u8]) -> (u32, u32, Vec<f64>) {
         other => panic!("a PNG in {other:?}"),
     };
     (info.width, info.height, grey)
-}
-
-/// The variance of grey levels.
-fn variance(grey: &[f64]) -> f64 {
-    let mean = grey.iter().sum::<f64>() / grey.len() as f64;
-    grey.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / grey.len() as f64
 }
 
 /// The cells of column `name` of `t` as `report.html` writes them: floats to 6 significant
@@ -459,8 +406,8 @@ fn the_reports_of_a_run_and_a_study_show_in_headless_chromium() {
     };
     let dir = tempfile::tempdir().unwrap();
     let (run, study) = std::thread::scope(|s| {
-        let run = s.spawn(|| short_run(dir.path(), "a"));
-        let study = s.spawn(|| small_study(dir.path(), "s"));
+        let run = s.spawn(|| short_run(dir.path(), "a", ("", "")));
+        let study = s.spawn(|| small_study(dir.path(), "s", FIXED));
         (run.join().unwrap(), study.join().unwrap())
     });
     drumdrive_ok(&["report", &run]);

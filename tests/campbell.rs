@@ -5,6 +5,7 @@
 
 mod common;
 
+use common::figures::{decode_png, grey_variance};
 use common::{drumdrive, drumdrive_ok};
 use drumdrive::model::modes::report;
 use drumdrive::scenario::Scenario;
@@ -138,16 +139,6 @@ fn check_crossings(scenario: &Path, dir: &Path) -> usize {
     want.len()
 }
 
-/// The variance of the grey levels (0–255) of an RGB buffer.
-fn grey_variance(rgb: &[u8]) -> f64 {
-    let grey: Vec<f64> = rgb
-        .chunks(3)
-        .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
-        .collect();
-    let mean = grey.iter().sum::<f64>() / grey.len() as f64;
-    grey.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / grey.len() as f64
-}
-
 /// The paper scenario with `from` replaced by `to` in its text, written into `dir`.
 fn variant(dir: &Path, name: &str, replacements: &[(&str, &str)]) -> std::path::PathBuf {
     let mut text = std::fs::read_to_string(PAPER).unwrap();
@@ -175,13 +166,8 @@ fn the_png_is_1200_by_800_not_blank_and_follows_the_modes_report() {
         stdout.contains("campbell diagram: ") && stdout.contains("rigid-body mode 1 left out"),
         "{stdout}"
     );
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&file).unwrap()));
-    let mut reader = decoder.read_info().unwrap();
-    let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
-    let info = reader.next_frame(&mut rgb).unwrap();
-    assert_eq!((info.width, info.height), (1200, 800));
-    assert_eq!(info.color_type, png::ColorType::Rgb);
-    rgb.truncate(info.buffer_size());
+    let (width, height, rgb) = decode_png(&file);
+    assert_eq!((width, height), (1200, 800));
     let variance = grey_variance(&rgb);
     assert!(variance > 100.0, "grey variance {variance} (blank?)");
     let left: Vec<String> = std::fs::read_dir(dir.path())

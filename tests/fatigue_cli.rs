@@ -3,31 +3,10 @@
 
 mod common;
 
-use common::drumdrive_ok;
+use common::{drumdrive_ok, FATIGUE};
 use drumdrive::output::parquet::{read_table, ReadTable};
 use std::path::Path;
 use std::process::Command;
-
-const FATIGUE: &str = r#"
-[fatigue]
-levels = 64
-target_life_h = 1.0e4
-[fatigue.range]
-mesh_n = [-1.0e4, 3.0e5]
-sun_shaft_nm = [-1.0e4, 6.0e4]
-drum_shaft_nm = [-1.0e4, 3.0e5]
-[fatigue.tooth]
-c_f = 2600.0
-c_h = 1.9e6
-miner = "elementary"
-[fatigue.shaft]
-sun_shear_per_nm = 2.0e3
-drum_shear_per_nm = 4.0e2
-k = 5.0
-n_knee = 2.0e6
-endurance_limit = 2.0e8
-ultimate_strength = 1.0e9
-"#;
 
 const STUDY: &str = r#"
 [study]

@@ -6,63 +6,11 @@
 
 mod common;
 
-use common::{drumdrive, drumdrive_ok, early_pulse_paper_case};
+use common::figures::{decode_png, grey_variance, short_run, small_study, FIXED};
+use common::{drumdrive, drumdrive_ok, FATIGUE};
 use drumdrive::report::plot::COLOURS;
 use std::collections::BTreeSet;
 use std::path::Path;
-
-/// The loaded paper case with its pulse at 30–35 ms, run for 60 ms (3000 steps), with
-/// `replace` applied to the text.
-fn short_run(dir: &Path, name: &str, replace: (&str, &str)) -> String {
-    let text = early_pulse_paper_case()
-        .replace("t_end = 2.0 ", "t_end = 0.06 ")
-        .replace(replace.0, replace.1);
-    assert!(text.contains("t_end = 0.06 "), "the paper case's t_end moved");
-    let path = dir.join(format!("{name}.toml"));
-    std::fs::write(&path, text).unwrap();
-    let out = dir.join(name);
-    drumdrive_ok(&["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
-    out.to_str().unwrap().to_owned()
-}
-
-/// A 20 ms study window around the moved pulse, M0 toleranced, one threshold: 40 instances,
-/// then `tail` appended to the `[study]` section's text.
-fn small_study(dir: &Path, name: &str, study: &str) -> String {
-    let mut text = early_pulse_paper_case();
-    text.push_str(&format!(
-        r#"
-[study]
-seed = 7
-t_from = 0.02
-t_to = 0.04
-max_compression_m = 1e-3
-{study}
-
-[study.tolerances]
-"load.m0" = {{ dist = "normal", rel_sd = 0.1, min = 50000.0, max = 90000.0 }}
-"motor.u" = {{ dist = "normal", rel_sd = 0.03, min = 592.0, max = 724.0 }}
-"#
-    ));
-    let path = dir.join(format!("{name}.toml"));
-    std::fs::write(&path, text).unwrap();
-    let out = dir.join(name);
-    drumdrive_ok(&[
-        "study",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
-    out.to_str().unwrap().to_owned()
-}
-
-const FIXED: &str = r#"instances = 40
-design = "random"
-
-[[study.threshold]]
-statistic = "peak_sp_force_n"
-op = ">"
-value = 1.05e5"#;
 
 /// `report.json` of `dir`: the format and every figure's (file, title, shows).
 fn manifest(dir: &str) -> (String, Vec<(String, String, String)>) {
@@ -86,27 +34,6 @@ fn figure_files(dir: &str) -> BTreeSet<String> {
         .unwrap()
         .map(|e| format!("figures/{}", e.unwrap().file_name().to_string_lossy()))
         .collect()
-}
-
-/// The PNG at `path` decoded: width, height and its RGB bytes.
-fn decode_png(path: &Path) -> (u32, u32, Vec<u8>) {
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
-    let mut reader = decoder.read_info().unwrap();
-    let mut buffer = vec![0; reader.output_buffer_size().unwrap()];
-    let info = reader.next_frame(&mut buffer).unwrap();
-    assert_eq!(info.color_type, png::ColorType::Rgb, "{}", path.display());
-    buffer.truncate(info.buffer_size());
-    (info.width, info.height, buffer)
-}
-
-/// The variance of the grey levels (0–255) of an RGB buffer.
-fn grey_variance(rgb: &[u8]) -> f64 {
-    let grey: Vec<f64> = rgb
-        .chunks(3)
-        .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
-        .collect();
-    let mean = grey.iter().sum::<f64>() / grey.len() as f64;
-    grey.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / grey.len() as f64
 }
 
 /// Whether the RGB buffer has a pixel of colour `c`, or of `c` blended with at least half of
@@ -311,28 +238,6 @@ fn a_subset_study_report_draws_the_level_thresholds() {
     let rgb = decode_png(&Path::new(&s).join("figures/subset_samples.png")).2;
     assert!(has_colour(&rgb, COLOURS[0]), "no level-0 samples");
 }
-
-/// The `[fatigue]` section of the CI scenario (`scenarios/gpu-validate.toml`).
-const FATIGUE: &str = r#"
-[fatigue]
-levels = 64
-[fatigue.range]
-mesh_n = [-1.0e4, 3.0e5]
-sun_shaft_nm = [-1.0e4, 6.0e4]
-drum_shaft_nm = [-1.0e4, 3.0e5]
-[fatigue.tooth]
-c_f = 2600.0
-c_h = 1.9e6
-miner = "elementary"
-[fatigue.shaft]
-sun_shear_per_nm = 2.0e3
-drum_shear_per_nm = 4.0e2
-k = 5.0
-n_knee = 2.0e6
-endurance_limit = 2.0e7
-ultimate_strength = 1.0e9
-miner = "elementary"
-"#;
 
 #[test]
 fn a_fatigue_study_report_draws_the_rainflow_matrices_and_engagement_spectra_as_heat_maps() {

@@ -18,7 +18,7 @@ use super::parquet::OutputError;
 use std::convert::Infallible;
 use std::ffi::OsString;
 use std::fs::{self, File};
-use std::io::ErrorKind;
+use std::io::{ErrorKind, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, MutexGuard, OnceLock, PoisonError};
@@ -215,6 +215,21 @@ impl Staged {
             final_path,
             force,
         }
+    }
+
+    /// `bytes` written and synced under `final_path`'s temporary name, to become `final_path`
+    /// (replacing a file there if `force`).
+    pub fn bytes(final_path: &Path, bytes: &[u8], force: bool) -> Result<Staged, OutputError> {
+        let (temp, mut file) = TempFile::create(final_path)?;
+        let io = |source| OutputError::Io {
+            action: "write",
+            path: temp.path().to_owned(),
+            source,
+        };
+        file.write_all(bytes).map_err(io)?;
+        file.sync_all().map_err(io)?;
+        drop(file);
+        Ok(Staged::new(temp, final_path.to_owned(), force))
     }
 
     /// Where the file is until it is committed (it can be read there).

@@ -23,11 +23,10 @@
 
 use super::plot::{render, Chart, Format, Line};
 use crate::model::params::Params;
-use crate::output::files::{commit, Staged, TempFile};
+use crate::output::files::{commit, Staged};
 use crate::output::parquet::OutputError;
 use std::f64::consts::TAU;
 use std::fmt;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The mesh-frequency orders drawn, `k` in `k·f_mesh`.
@@ -53,10 +52,7 @@ pub enum CampbellError {
     /// plotters failed to draw the diagram.
     #[error("cannot draw {}: {message}", path.display())]
     Draw { path: PathBuf, message: String },
-    /// The temporary file could not be written.
-    #[error("cannot write {}: {source}", path.display())]
-    Io { path: PathBuf, source: std::io::Error },
-    /// The temporary file could not be created or moved onto FILE.
+    /// The temporary file could not be created, written or moved onto FILE.
     #[error(transparent)]
     Output(#[from] OutputError),
 }
@@ -281,15 +277,7 @@ pub fn write(campbell: &Campbell, path: &Path, format: Format) -> Result<(), Cam
         path: path.to_owned(),
         message,
     })?;
-    let (temp, mut file) = TempFile::create(path)?;
-    let io = |source| CampbellError::Io {
-        path: temp.path().to_owned(),
-        source,
-    };
-    file.write_all(&bytes).map_err(io)?;
-    file.sync_all().map_err(io)?;
-    drop(file);
-    commit(vec![Staged::new(temp, path.to_owned(), true)], &[])?;
+    commit(vec![Staged::bytes(path, &bytes, true)?], &[])?;
     Ok(())
 }
 

@@ -24,14 +24,13 @@ pub mod spectrum;
 mod stopping;
 mod study;
 
-use crate::output::files::{commit, Staged, TempFile};
+use crate::output::files::{commit, Staged};
 use crate::output::parquet::{OutputError, ReadTable};
 use crate::scenario::{Scenario, ScenarioError};
 use manifest::FigureEntry;
 pub use plot::Format;
 use plot::{render, Chart};
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Why a report could not be made; every message names the file or directory.
@@ -62,6 +61,9 @@ pub enum ReportError {
         path: PathBuf,
         source: std::io::Error,
     },
+    /// A study's `instances/` holds a part whose name is not canonical, or cannot be listed.
+    #[error(transparent)]
+    Dir(#[from] crate::study::directory::DirError),
     /// A Parquet file could not be read, or an output file not placed.
     #[error(transparent)]
     Output(#[from] OutputError),
@@ -124,7 +126,7 @@ pub fn report(dir: &Path, compare: Option<&Path>, format: Format) -> Result<Vec<
             path: path.clone(),
             message,
         })?;
-        staged.push(stage(&path, &bytes)?);
+        staged.push(Staged::bytes(&path, &bytes, true)?);
         entries.push(FigureEntry {
             file,
             title: figure.chart.title.clone(),
@@ -144,26 +146,16 @@ pub fn report(dir: &Path, compare: Option<&Path>, format: Format) -> Result<Vec<
         tables: contents.tables,
         figures: &entries,
     };
-    staged.push(stage(&dir.join("report.html"), html::page(&page).as_bytes())?);
+    staged.push(Staged::bytes(
+        &dir.join("report.html"),
+        html::page(&page).as_bytes(),
+        true,
+    )?);
     let json = manifest::manifest_json(contents.kind, format.extension(), &entries);
-    staged.push(stage(&dir.join("report.json"), json.as_bytes())?);
+    staged.push(Staged::bytes(&dir.join("report.json"), json.as_bytes(), true)?);
     let stale = stale_figures(&figures_dir, &staged)?;
     commit(staged, &stale)?;
     Ok(entries)
-}
-
-/// `bytes` written and synced under `path`'s temporary name, to replace `path`.
-fn stage(path: &Path, bytes: &[u8]) -> Result<Staged, ReportError> {
-    let (temp, mut file) = TempFile::create(path)?;
-    let temp_path = temp.path().to_owned();
-    let io = |source| ReportError::Io {
-        action: "write",
-        path: temp_path.clone(),
-        source,
-    };
-    file.write_all(bytes).map_err(io)?;
-    file.sync_all().map_err(io)?;
-    Ok(Staged::new(temp, path.to_owned(), true))
 }
 
 /// The files in `figures_dir` (not dot-files) that none of `staged` becomes.
@@ -198,6 +190,12 @@ fn scenario_of(path: &Path, table: &ReadTable) -> Result<Scenario, ReportError> 
         path: path.to_owned(),
         source: Box::new(source),
     })
+}
+
+/// The name of output directory `dir` in legends: its last component.
+fn dir_label(dir: &Path) -> String {
+    dir.file_name()
+        .map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned())
 }
 
 /// The unit of a statistic or column from its name's suffix, for axis labels.

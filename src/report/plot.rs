@@ -478,6 +478,17 @@ pub fn envelope(points: &[(f64, f64)], buckets: usize) -> Vec<(f64, f64)> {
 mod tests {
     use super::*;
 
+    /// `chart` rendered as a PNG and decoded: its RGB bytes ([`WIDTH`] × [`HEIGHT`], checked)
+    /// and the frame.
+    fn rendered(chart: &Chart) -> (Vec<u8>, Frame) {
+        let (bytes, frame) = render(chart, Format::Png).unwrap();
+        let mut reader = png::Decoder::new(std::io::Cursor::new(bytes)).read_info().unwrap();
+        let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut rgb).unwrap();
+        assert_eq!((info.width, info.height), (WIDTH, HEIGHT));
+        (rgb, frame)
+    }
+
     /// Whether an RGB pixel is `c` blended with at least half of it into the white
     /// background (1 px lines are anti-aliased), within 30 of that blend.
     fn near(pixel: &[u8], c: RGBColor) -> bool {
@@ -510,12 +521,7 @@ mod tests {
             }],
             ..Chart::default()
         };
-        let (bytes, frame) = render(&chart, Format::Png).unwrap();
-        let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
-        let mut reader = decoder.read_info().unwrap();
-        let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
-        let info = reader.next_frame(&mut rgb).unwrap();
-        assert_eq!((info.width, info.height), (WIDTH, HEIGHT));
+        let (rgb, frame) = rendered(&chart);
         let is_line = |col: i32, row: i32| {
             let at = ((row as u32 * WIDTH + col as u32) * 3) as usize;
             near(&rgb[at..at + 3], COLOURS[1])
@@ -555,10 +561,7 @@ mod tests {
             }],
             ..Chart::default()
         };
-        let (bytes, frame) = render(&chart, Format::Png).unwrap();
-        let mut reader = png::Decoder::new(std::io::Cursor::new(bytes)).read_info().unwrap();
-        let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
-        reader.next_frame(&mut rgb).unwrap();
+        let (rgb, frame) = rendered(&chart);
         let rows: Vec<i32> = rgb
             .chunks(3)
             .enumerate()
@@ -591,10 +594,7 @@ mod tests {
             cell_label: "cycles".into(),
             ..Chart::default()
         };
-        let (bytes, frame) = render(&chart, Format::Png).unwrap();
-        let mut reader = png::Decoder::new(std::io::Cursor::new(bytes)).read_info().unwrap();
-        let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
-        reader.next_frame(&mut rgb).unwrap();
+        let (rgb, frame) = rendered(&chart);
         let pixel = |x: f64, y: f64| {
             let (c0, c1) = frame.columns;
             let (r0, r1) = frame.rows;

@@ -11,7 +11,7 @@
 
 use super::plot::{envelope, Chart, Line, Mark};
 use super::spectrum::amplitude_spectrum;
-use super::{scenario_of, unit, Contents, Figure, ReportError};
+use super::{dir_label, scenario_of, unit, Contents, Figure, ReportError};
 use crate::model::modes::mesh_frequency_hz;
 use crate::output::parquet::{read_table, ReadTable};
 use crate::scenario::Scenario;
@@ -43,9 +43,7 @@ impl RunData {
         let table = read_table(&path)?;
         let scenario = scenario_of(&path, &table)?;
         let t = table.f64_column("t_s")?;
-        let label = dir
-            .file_name()
-            .map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned());
+        let label = dir_label(dir);
         Ok(RunData {
             path,
             label,

@@ -15,8 +15,10 @@
 use super::html::sig6;
 use super::plot::{Bar, Chart, Line, Mark};
 use super::sensitivity::{sobol_bars, top_input_scatters, RANKED};
-use super::{fatigue_maps, scenario_of, stopping, unit, Contents, Figure, ReportError};
+use super::{dir_label, fatigue_maps, scenario_of, stopping, unit, Contents, Figure, ReportError};
 use crate::output::parquet::{read_table, ReadTable};
+use crate::study::directory::StudyDir;
+use crate::study::parts::discover;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -33,30 +35,15 @@ const STATISTICS: [&str; 8] = [
     "peak_sun_torque_nm",
 ];
 
-/// `dir/instances/part-*.parquet`, sorted by name; none if there is no `instances/`.
+/// The parts in `dir/instances/` ([`discover`]: canonical names, in shard order); none if
+/// there is no `instances/`. They need not form a complete study: a report may show the
+/// shards done so far.
 pub(super) fn parts(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
-    let instances = dir.join("instances");
+    let instances = StudyDir::new(dir).instances_dir();
     if !instances.is_dir() {
         return Ok(Vec::new());
     }
-    let io = |source| ReportError::Io {
-        action: "list",
-        path: instances.clone(),
-        source,
-    };
-    let mut parts = Vec::new();
-    for entry in std::fs::read_dir(&instances).map_err(io)? {
-        let path = entry.map_err(io)?.path();
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        if name.starts_with("part-") && name.ends_with(".parquet") {
-            parts.push(path);
-        }
-    }
-    parts.sort();
-    Ok(parts)
+    Ok(discover(&instances)?.into_iter().map(|(_, path)| path).collect())
 }
 
 /// One threshold of `exceedance.parquet`: `statistic op value`, the estimate `p` and its
@@ -111,12 +98,6 @@ struct Sample {
     values: Vec<f64>,
 }
 
-/// The name of `dir` in legends: its last component.
-fn label(dir: &Path) -> String {
-    dir.file_name()
-        .map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned())
-}
-
 /// The parts of the study in `dir`, read.
 fn read_parts(dir: &Path) -> Result<(Vec<PathBuf>, Vec<ReadTable>), ReportError> {
     let parts = parts(dir)?;
@@ -129,21 +110,21 @@ fn read_parts(dir: &Path) -> Result<(Vec<PathBuf>, Vec<ReadTable>), ReportError>
 pub(super) fn contents(dir: &Path, compare: Option<&Path>) -> Result<Contents, ReportError> {
     let (parts, tables) = read_parts(dir)?;
     let other = match compare {
-        Some(d) => Some((label(d), read_parts(d)?.1)),
+        Some(d) => Some((dir_label(d), read_parts(d)?.1)),
         None => None,
     };
-    let optional = |name: &str| -> Result<Option<ReadTable>, ReportError> {
-        let path = dir.join(name);
+    let files = StudyDir::new(dir);
+    let optional = |path: PathBuf| -> Result<Option<ReadTable>, ReportError> {
         Ok(match path.is_file() {
             true => Some(read_table(&path)?),
             false => None,
         })
     };
-    let summary = optional("summary.parquet")?;
-    let exceedance = optional("exceedance.parquet")?;
-    let sensitivity = optional("sensitivity.parquet")?;
-    let subset = optional("subset.parquet")?;
-    let stop = optional("stop.parquet")?;
+    let summary = optional(files.summary())?;
+    let exceedance = optional(files.exceedance())?;
+    let sensitivity = optional(files.sensitivity())?;
+    let subset = optional(files.subset())?;
+    let stop = optional(files.stop())?;
     let limits = match &exceedance {
         Some(t) => thresholds(t)?,
         None => Vec::new(),
@@ -151,7 +132,7 @@ pub(super) fn contents(dir: &Path, compare: Option<&Path>) -> Result<Contents, R
     let mut figures = Vec::new();
     for statistic in STATISTICS {
         let mut samples = vec![Sample {
-            label: label(dir),
+            label: dir_label(dir),
             values: finite_values(&tables, statistic)?,
         }];
         if let Some((label, other)) = &other {
@@ -173,7 +154,7 @@ pub(super) fn contents(dir: &Path, compare: Option<&Path>) -> Result<Contents, R
         figures.extend(sobol_bars(t)?);
         figures.extend(top_input_scatters(t, &tables)?);
     }
-    if let Some(t) = &optional("spectra.parquet")? {
+    if let Some(t) = &optional(files.spectra())? {
         figures.extend(fatigue_maps::figures(t)?);
     }
     let scenario = scenario_of(&parts[0], &tables[0])?;

@@ -108,8 +108,8 @@ pub fn describe(part: &Part) -> String {
 }
 
 /// Every `part-….parquet` in `dir` with its shard; any such name that is not canonical is an
-/// error. Other files (dot-temps, notes) are not parts.
-fn discover(dir: &Path) -> Result<Vec<(Shard, PathBuf)>, DirError> {
+/// error. Other files (dot-temps, notes) are not parts. Sorted by shard.
+pub fn discover(dir: &Path) -> Result<Vec<(Shard, PathBuf)>, DirError> {
     let read = |source| DirError::Read {
         path: dir.to_path_buf(),
         source,

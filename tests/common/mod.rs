@@ -2,6 +2,8 @@
 //! the relative-error assertion of the numerical tests.
 #![allow(dead_code)]
 
+pub mod figures;
+
 use drumdrive::model::design::*;
 use drumdrive::model::params::Params;
 use drumdrive::model::teeth::ToothRecords;
@@ -212,3 +214,26 @@ pub fn peak_stats(peak: f64) -> drumdrive::stats::window::StatRecord {
         limited_steps: 0,
     }
 }
+
+/// A `[fatigue]` section: 64 levels, ranges that hold the paper case's loads, ISO 6336
+/// tooth and Goodman shaft S–N curves, Miner elementary.
+pub const FATIGUE: &str = r#"
+[fatigue]
+levels = 64
+target_life_h = 1.0e4
+[fatigue.range]
+mesh_n = [-1.0e4, 3.0e5]
+sun_shaft_nm = [-1.0e4, 6.0e4]
+drum_shaft_nm = [-1.0e4, 3.0e5]
+[fatigue.tooth]
+c_f = 2600.0
+c_h = 1.9e6
+miner = "elementary"
+[fatigue.shaft]
+sun_shear_per_nm = 2.0e3
+drum_shear_per_nm = 4.0e2
+k = 5.0
+n_knee = 2.0e6
+endurance_limit = 2.0e8
+ultimate_strength = 1.0e9
+"#;
