@@ -35,6 +35,7 @@ impl<T: Real> Branches<T> {
             lo: T::zero(),
             hi: T::one(),
             sides: [side::FREE; super::mesh::MAX_PAIRS],
+            teeth: (0, 0),
         };
         Branches {
             sp: [mesh; MAX_PLANETS],

@@ -232,6 +232,10 @@ pub struct MeshBranch<T> {
     pub hi: T,
     /// [`side`] of pair j; in the mean-stiffness variant entry 0 is the mesh's.
     pub sides: [u8; MAX_PAIRS],
+    /// Pair 0's teeth in `cycle`, `(cycle + offset) mod z` of each gear (`first_teeth`),
+    /// found where the branch is born so that held evaluations, which keep the cycle, take
+    /// no integer division (issue 12 item 3: 2 per mesh, 64 per step before).
+    pub teeth: (u32, u32),
 }
 
 /// Bits of a mesh's exit mask: which held branch the state has left (issue 11 item 1).
@@ -418,8 +422,8 @@ pub fn evaluate_on<T: Real>(
     hold: Hold<'_, T>,
 ) -> MeshEval<T> {
     let zero = T::zero();
-    let (cycle, lo, hi) = match hold {
-        Hold::Held(b) => (b.cycle, b.lo, b.hi),
+    let (cycle, lo, hi, teeth) = match hold {
+        Hold::Held(b) => (b.cycle, b.lo, b.hi, b.teeth),
         Hold::Natural => {
             let fl = pos.small.floor();
             let (lo, hi) = law.segment_at(pos.small - fl);
@@ -427,7 +431,8 @@ pub fn evaluate_on<T: Real>(
             // cycle: it takes 0 and wraps instead of panicking, the step's state is non-finite
             // or its compression beyond the bound, and the instance ends as diverged (issue 10
             // item 1).
-            (pos.phi_int.wrapping_add(fl.to_i64().unwrap_or(0)), lo, hi)
+            let cycle = pos.phi_int.wrapping_add(fl.to_i64().unwrap_or(0));
+            (cycle, lo, hi, first_teeth(pos, cycle, teeth1.len(), teeth2.len()))
         }
     };
     let frac = pos.small - T::of(cycle.wrapping_sub(pos.phi_int) as f64);
@@ -450,7 +455,6 @@ pub fn evaluate_on<T: Real>(
     let mut force = zero;
     let mut pair_force = [zero; MAX_PAIRS];
     let (has_b, b) = (law.backlash.is_some(), law.backlash.unwrap_or(zero));
-    let teeth = first_teeth(pos, cycle, teeth1.len(), teeth2.len());
     // Mean-stiffness variant: stiffness-weighted error of the pairs in the zone.
     let (mut k_sum, mut ke_sum) = (zero, zero);
     for j in 0..law.pairs {
@@ -497,7 +501,13 @@ pub fn evaluate_on<T: Real>(
             in_zone,
             contact,
         },
-        branch: MeshBranch { cycle, lo, hi, sides },
+        branch: MeshBranch {
+            cycle,
+            lo,
+            hi,
+            sides,
+            teeth,
+        },
         exits,
     }
 }
@@ -506,10 +516,10 @@ pub fn evaluate_on<T: Real>(
 /// The WGSL twin (`pair_terms` in shaders/model/mesh.wgsl) takes each pair's remainder
 /// itself; the indices are the same.
 #[inline(always)]
-fn first_teeth<T>(pos: &MeshPosition<T>, cycle: i64, z1: usize, z2: usize) -> (usize, usize) {
+fn first_teeth<T>(pos: &MeshPosition<T>, cycle: i64, z1: usize, z2: usize) -> (u32, u32) {
     (
-        cycle.wrapping_add(pos.offset1).rem_euclid(z1 as i64) as usize,
-        cycle.wrapping_add(pos.offset2).rem_euclid(z2 as i64) as usize,
+        cycle.wrapping_add(pos.offset1).rem_euclid(z1 as i64) as u32,
+        cycle.wrapping_add(pos.offset2).rem_euclid(z2 as i64) as u32,
     )
 }
 
@@ -533,14 +543,14 @@ fn pair_terms<T: Real>(
     law: &MeshLaw<T>,
     teeth1: &[ToothError<T>],
     teeth2: &[ToothError<T>],
-    teeth: (usize, usize),
+    teeth: (u32, u32),
     frac: T,
     j: usize,
     ramp: Option<bool>,
 ) -> (T, T) {
     let xi = (frac + T::of(j as f64)) * law.inv_eps;
-    let t1 = back(teeth.0, j, teeth1.len());
-    let t2 = back(teeth.1, j, teeth2.len());
+    let t1 = back(teeth.0 as usize, j, teeth1.len());
+    let t2 = back(teeth.1 as usize, j, teeth2.len());
     let (s, c) = sin_cos_turns(xi);
     (
         teeth1[t1].at(s, c) + teeth2[t2].at(s, c),
@@ -591,7 +601,7 @@ pub fn exit_value<T: Real>(
     let zero = T::zero();
     let (has_b, b) = (law.backlash.is_some(), law.backlash.unwrap_or(zero));
     let mid = T::of(0.5) * (branch.lo + branch.hi);
-    let teeth = first_teeth(pos, branch.cycle, teeth1.len(), teeth2.len());
+    let teeth = branch.teeth;
     let pair_terms = |j: usize| {
         let (_, ramp) = law.pair_shape(mid, j);
         pair_terms(law, teeth1, teeth2, teeth, frac, j, ramp)

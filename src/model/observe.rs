@@ -9,8 +9,11 @@ use super::rhs::Eval;
 /// Stator currents, peak values, A (MODEL.md §1b, §9).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Currents {
-    /// Instantaneous phase-a current `isa = isd·cos θ − isq·sin θ`, `θ = ωe·t`.
-    pub a: f64,
+    /// Instantaneous phase-a current `isa = isd·cos θ − isq·sin θ`, `θ = ωe·t`; only rows
+    /// need it, so it is computed only when [`observe`] is asked for it (`None` otherwise):
+    /// its cosine and sine of an angle of up to hundreds of radians were a study's cost at
+    /// every step (issue 12 item 3).
+    pub a: Option<f64>,
     /// Active (in-phase) component `isd`.
     pub d: f64,
     /// Magnetising component `isq`.
@@ -45,9 +48,10 @@ pub struct Observation {
     pub slip: f64,
 }
 
-/// Widens an evaluation at time `t` (s) to an observation. The circuit motor gives its
-/// currents at the instantaneous slip (MODEL.md §9), computed in f64.
-pub fn observe<T: Real>(p: &Params<T>, e: &Eval<T>, t: f64) -> Observation {
+/// Widens an evaluation at time `t` (s) to an observation, with the phase current `isa` when
+/// `phase_current` holds (rows) and without it otherwise (statistics, fatigue, crests). The
+/// circuit motor gives its currents at the instantaneous slip (MODEL.md §9), computed in f64.
+pub fn observe<T: Real>(p: &Params<T>, e: &Eval<T>, t: f64, phase_current: bool) -> Observation {
     let slip = e.slip.f64();
     let dq = match &p.motor.law {
         MotorLaw::Dq(_) => Some((e.isd.f64(), e.isq.f64())),
@@ -57,7 +61,7 @@ pub fn observe<T: Real>(p: &Params<T>, e: &Eval<T>, t: f64) -> Observation {
     let currents = dq.map(|(d, q)| {
         let theta = p.motor.circuit.omega_e * t;
         Currents {
-            a: d * libm::cos(theta) - q * libm::sin(theta),
+            a: phase_current.then(|| d * libm::cos(theta) - q * libm::sin(theta)),
             d,
             q,
             amp: libm::hypot(d, q),

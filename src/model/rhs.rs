@@ -121,6 +121,34 @@ pub fn evaluate<T: Real>(
     time: StageTime,
     held: Option<&Branches<T>>,
 ) -> Eval<T> {
+    evaluation(p, phi_int, y, time, held)
+}
+
+/// The derivative and the table excursion of [`evaluate`], all an inner RK4 stage reads: the
+/// evaluation is inlined, so its other fields (the mesh states, the held branches copied, about
+/// 1.5 kB) are never stored (issue 12 item 3). The same operations as [`evaluate`], so the
+/// same bits.
+#[inline(always)]
+pub fn stage_derivative<T: Real>(
+    p: &Params<T>,
+    phi_int: i64,
+    y: &[T; MAX_DIM],
+    time: StageTime,
+    held: Option<&Branches<T>>,
+) -> ([T; MAX_DIM], Option<OutsideTable>) {
+    let e = evaluation(p, phi_int, y, time, held);
+    (e.deriv, e.outside_table)
+}
+
+/// The body of [`evaluate`] and [`stage_derivative`].
+#[inline(always)]
+fn evaluation<T: Real>(
+    p: &Params<T>,
+    phi_int: i64,
+    y: &[T; MAX_DIM],
+    time: StageTime,
+    held: Option<&Branches<T>>,
+) -> Eval<T> {
     let m = &p.mech;
     let lay = Layout { planets: p.planets };
     let q = |j: usize| y[lay.q(j)];

@@ -69,7 +69,8 @@ impl TimeSeries {
         row.extend_from_slice(&o.pr[..self.planets]);
         if self.has_currents {
             let c = o.currents.expect("a motor with currents observes them");
-            row.extend_from_slice(&[c.a, c.d, c.q, c.amp]);
+            let a = c.a.expect("a row is observed with its phase current");
+            row.extend_from_slice(&[a, c.d, c.q, c.amp]);
         }
         row.push(o.slip);
         for (col, v) in self.data.iter_mut().zip(row) {

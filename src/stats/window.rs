@@ -209,18 +209,13 @@ impl SeparationTracker {
     /// Number of pairs of `now` that were in contact at the previous step end and are not now,
     /// though still in the zone. Remembers `now`.
     pub fn update<T: Copy>(&mut self, now: &MeshState<T>) -> u32 {
-        let mut events = 0;
-        if let Some(prev) = self.last {
-            let shift = now.cycle.wrapping_sub(prev.cycle);
-            for j in 0..8i64 {
-                let in_zone = now.in_zone >> j & 1 == 1;
-                let contact = now.contact >> j & 1 == 1;
-                let jp = j - shift;
-                if in_zone && !contact && (0..8).contains(&jp) && prev.contact >> jp & 1 == 1 {
-                    events += 1;
-                }
-            }
-        }
+        let events = self.last.map_or(0, |prev| {
+            separations(
+                now.in_zone & !now.contact,
+                prev.contact,
+                now.cycle.wrapping_sub(prev.cycle),
+            )
+        });
         self.last = Some(MeshState {
             force: (),
             compression: (),
@@ -231,6 +226,20 @@ impl SeparationTracker {
         });
         events
     }
+}
+
+/// How many of the pairs `open` (bit j: pair j in the zone and out of contact now) were in
+/// contact at the previous step end, when pair j now is pair `j − shift` then (`contact`, bit
+/// j′), for j, j′ in 0…7: `popcount(open & (contact shifted by shift))`, one bit operation for
+/// the eight-pair loop it replaces (issue 12 item 3, `separations_match_the_pair_loop`).
+#[inline]
+fn separations(open: u8, contact: u8, shift: i64) -> u32 {
+    let moved = match shift {
+        0..=7 => (contact as u32) << shift,
+        -7..=-1 => (contact as u32) >> -shift,
+        _ => 0,
+    };
+    (open as u32 & moved).count_ones()
 }
 
 /// The statistics of one instance over its window.
@@ -475,7 +484,36 @@ impl InstanceStats {
 
 #[cfg(test)]
 mod tests {
-    use super::Derived;
+    use super::{separations, Derived};
+
+    /// The eight-pair loop `separations` replaced: pair j of `open` separated if pair
+    /// `j − shift` was in `contact`.
+    fn separations_by_pairs(open: u8, contact: u8, shift: i64) -> u32 {
+        let mut events = 0;
+        for j in 0..8i64 {
+            let jp = j - shift;
+            if open >> j & 1 == 1 && (0..8).contains(&jp) && contact >> jp & 1 == 1 {
+                events += 1;
+            }
+        }
+        events
+    }
+
+    #[test]
+    fn separations_match_the_pair_loop() {
+        for shift in [-9, -8, -7, -3, -1, 0, 1, 2, 5, 7, 8, 9, i64::MIN, i64::MAX] {
+            for open in 0..=255u8 {
+                for contact in 0..=255u8 {
+                    assert_eq!(
+                        separations(open, contact, shift),
+                        separations_by_pairs(open, contact, shift),
+                        "open {open:#010b}, contact {contact:#010b}, shift {shift}"
+                    );
+                }
+            }
+        }
+        assert_eq!(separations(0b0000_0110, 0b0000_0011, 1), 2);
+    }
 
     #[test]
     fn derived_statistics_follow_one_rule_in_either_frame() {

@@ -70,8 +70,8 @@ impl<T: Real> Crests<T> {
             return;
         }
         let planets = p.planets;
-        let o0 = observe(p, piece.f0, 0.0);
-        let o1 = observe(p, piece.f1, 0.0);
+        let o0 = observe(p, piece.f0, 0.0, false);
+        let o1 = observe(p, piece.f1, 0.0, false);
         for q in Quantity::all(planets) {
             if piece.c0 > 0.0 {
                 if let Some(v) = q.of(&o0) {
@@ -133,7 +133,7 @@ fn refine<T: Real>(
     let value_at = |t: f64| {
         let (piece, t0, t1) = if t <= tb { (prev, ta, tb) } else { (&cur, tb, tc) };
         let theta = (t - t0) / (t1 - t0);
-        let value = q.of(&observe(p, &piece.eval_at(p, T::of(theta)), 0.0))?;
+        let value = q.of(&observe(p, &piece.eval_at(p, T::of(theta)), 0.0, false))?;
         Some((value, piece.n, piece.c0 + theta * (piece.c1 - piece.c0)))
     };
     refine_bracket([(ta, qa), (tb, qb), (tc, qc)], s, &mut |t| {

@@ -30,7 +30,10 @@ pub enum RunError {
 pub struct Integrator<'a, T: Real> {
     params: &'a Params<T>,
     state: State<T>,
-    eval: Eval<T>,
+    /// The evaluation at the current state is `evals[current]`; a step writes the next one
+    /// into the other entry, which then becomes current (no copy of the ≈ 2 kB evaluation).
+    evals: [Eval<T>; 2],
+    current: usize,
     n: i64,
     /// Steps that needed more exits than `step::MAX_EVENT_SPLITS` (issue 11 item 1).
     limited_steps: u64,
@@ -44,7 +47,8 @@ impl<'a, T: Real> Integrator<'a, T> {
         Integrator {
             params,
             state: initial,
-            eval,
+            evals: [eval, eval],
+            current: 0,
             n: 0,
             limited_steps: 0,
         }
@@ -52,7 +56,13 @@ impl<'a, T: Real> Integrator<'a, T> {
 
     /// Advances one step; `piece` sees each accepted sub-step (dense output).
     pub fn step(&mut self, piece: &mut dyn FnMut(&Piece<T>)) -> Result<(), RunError> {
-        let next = advance(self.params, &self.state, self.n, &self.eval, piece).map_err(|e| {
+        let [first, second] = &mut self.evals;
+        let (k1, out) = if self.current == 0 {
+            (&*first, second)
+        } else {
+            (&*second, first)
+        };
+        let next = advance(self.params, &self.state, self.n, k1, piece, out).map_err(|e| {
             let (lo, hi) = self.table_range();
             RunError::OutsideTable {
                 t: self.time(),
@@ -64,7 +74,7 @@ impl<'a, T: Real> Integrator<'a, T> {
         })?;
         self.n += 1;
         self.state = next.state;
-        self.eval = next.eval;
+        self.current = 1 - self.current;
         self.limited_steps += next.limited as u64;
         let dim = Layout {
             planets: self.params.planets,
@@ -76,7 +86,7 @@ impl<'a, T: Real> Integrator<'a, T> {
                 step: self.n,
             });
         }
-        if let Some(e) = self.eval.outside_table {
+        if let Some(e) = self.eval().outside_table {
             let (lo, hi) = self.table_range();
             return Err(RunError::OutsideTable {
                 t: self.time(),
@@ -110,7 +120,7 @@ impl<'a, T: Real> Integrator<'a, T> {
 
     /// The model evaluated at the current state.
     pub fn eval(&self) -> &Eval<T> {
-        &self.eval
+        &self.evals[self.current]
     }
 
     pub fn params(&self) -> &Params<T> {

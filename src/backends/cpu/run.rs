@@ -59,12 +59,13 @@ pub fn integrate_series<T: Real>(case: &SeriesCase, progress: &mut dyn FnMut(u64
         {
             return ended(Fate::Diverged { step: k as i64 }, series, &stats, None);
         }
-        let o = observe(&p, e, it.time());
+        let row = case.record_every.is_some_and(|r| k % r == 0);
+        let o = observe(&p, e, it.time(), row);
         stats.record(k as i64, &o, &e.sp[..planets], &e.pr[..planets]);
         if let Some(f) = fatigue.as_mut() {
             f.record(k as i64, &o, &e.sp[..planets], &e.pr[..planets]);
         }
-        if case.record_every.is_some_and(|r| k % r == 0) {
+        if row {
             series.push(&o);
         }
         if k % 4096 == 0 {

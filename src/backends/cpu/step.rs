@@ -23,7 +23,7 @@ use crate::model::load::StageTime;
 use crate::model::motor::OutsideTable;
 use crate::model::params::Params;
 use crate::model::real::Real;
-use crate::model::rhs::{evaluate, Eval};
+use crate::model::rhs::{evaluate, stage_derivative, Eval};
 use crate::model::state::{Layout, State, MAX_DIM, PHI};
 
 /// Most exits stepped to within one step; a step that needs more is counted per instance. At
@@ -142,26 +142,23 @@ fn rk4_sub<T: Real>(
     let h = T::of((c1 - c0) * p.dt);
     let half = T::of(0.5) * h;
     let mid = StageTime::new(n, 0.5 * (c0 + c1), hold);
-    let k2 = evaluate(p, s.phi_int, &axpy(&s.y, half, &k1.deriv, dim), mid, b);
-    let k3 = evaluate(p, s.phi_int, &axpy(&s.y, half, &k2.deriv, dim), mid, b);
-    let k4 = evaluate(
-        p,
-        s.phi_int,
-        &axpy(&s.y, h, &k3.deriv, dim),
-        StageTime::new(n, c1, hold),
-        b,
-    );
-    if let Some(e) = k1
-        .outside_table
-        .or(k2.outside_table)
-        .or(k3.outside_table)
-        .or(k4.outside_table)
-    {
+    // k2, k3, k4 in one loop: one call site, so the inlined stage is compiled once.
+    let stages = [(half, mid), (half, mid), (h, StageTime::new(n, c1, hold))];
+    let mut k = [[T::zero(); MAX_DIM]; 3];
+    let mut outside = k1.outside_table;
+    for (i, (step, time)) in stages.into_iter().enumerate() {
+        let from = if i == 0 { &k1.deriv } else { &k[i - 1] };
+        let (deriv, excursion) = stage_derivative(p, s.phi_int, &axpy(&s.y, step, from, dim), time, b);
+        k[i] = deriv;
+        outside = outside.or(excursion);
+    }
+    if let Some(e) = outside {
         return Err(e);
     }
+    let [k2, k3, k4] = &k;
     let sixth = h / T::of(6.0);
     let two = T::of(2.0);
-    let increment = |i: usize| sixth * (k1.deriv[i] + two * (k2.deriv[i] + k3.deriv[i]) + k4.deriv[i]);
+    let increment = |i: usize| sixth * (k1.deriv[i] + two * (k2[i] + k3[i]) + k4[i]);
     let mut end = s.y;
     for (i, v) in end.iter_mut().enumerate().take(dim) {
         *v += increment(i);
@@ -238,19 +235,20 @@ fn first_exit<T: Real>(
     hi
 }
 
-/// The step from grid state n to n + 1.
+/// The step from grid state n to n + 1 (its end evaluation is written to `advance`'s `end`).
 pub struct Advanced<T> {
     /// The state at n + 1.
     pub state: State<T>,
-    /// The evaluation there on the state's own branches, the first stage of the next step.
-    pub eval: Eval<T>,
     /// The step needed more than [`MAX_EVENT_SPLITS`] exits.
     pub limited: bool,
 }
 
 /// Advances `s` from step `n` to `n + 1` in sub-steps (module docs); `k1` is the evaluation at
-/// `(s, n)` on its own branches. `piece` sees every accepted sub-step. Returns the step, or
-/// the first table excursion met by a stage.
+/// `(s, n)` on its own branches. `piece` sees every accepted sub-step. Returns the step and
+/// writes the evaluation at its end on the end state's own branches, the first stage of the
+/// next step, to `out`; or returns the first table excursion met by a stage (`out` is then
+/// scratch). The evaluations are written in place rather than returned and moved: at about
+/// 2 kB each their copies were 9 % of a study's time (issue 12 item 3).
 #[inline]
 pub fn advance<T: Real>(
     p: &Params<T>,
@@ -258,22 +256,26 @@ pub fn advance<T: Real>(
     n: i64,
     k1: &Eval<T>,
     piece: &mut dyn FnMut(&Piece<T>),
+    out: &mut Eval<T>,
 ) -> Result<Advanced<T>, OutsideTable> {
-    let (mut state, mut f0, mut c0) = (*s, *k1, 0.0);
+    // `f0` is the sub-step's first stage: `k1` until a sub-step ends early, then `start`.
+    let mut start: Eval<T>;
+    let (mut state, mut f0, mut c0) = (*s, k1, 0.0);
     let mut splits = 0;
     let mut limited = false;
     loop {
         let c1 = p.load.next_corner(n, c0);
         let hold = 0.5 * (c0 + c1);
-        let (y1, increment) = rk4_sub(p, &state, &f0, n, (c0, c1), hold)?;
+        let (y1, increment) = rk4_sub(p, &state, f0, n, (c0, c1), hold)?;
         // The end is evaluated on the renormalised state, as a step that starts there
         // evaluates it (so the next step's first stage is the same either way).
         let end = renormalised(&state, &y1, increment);
-        let f1 = evaluate(p, end.phi_int, &end.y, StageTime::new(n, c1, hold), Some(&f0.branches));
+        *out = evaluate(p, end.phi_int, &end.y, StageTime::new(n, c1, hold), Some(&f0.branches));
+        let f1 = &*out;
         if f1.exits.any() && splits < MAX_EVENT_SPLITS {
             splits += 1;
             let h = T::of((c1 - c0) * p.dt);
-            let theta = first_exit(p, state.phi_int, &state.y, &f0, &y1, &f1, h);
+            let theta = first_exit(p, state.phi_int, &state.y, f0, &y1, f1, h);
             let ce = c0 + theta.f64() * (c1 - c0);
             // The branches just past the exit, from the interpolant (so that the exit is
             // behind them even where the integrated state falls a rounding short of it).
@@ -288,7 +290,7 @@ pub fn advance<T: Real>(
             );
             let branches = evaluate(p, state.phi_int, &past, StageTime::new(n, ce, hold), None).branches;
             if theta > T::zero() {
-                let (ye, inc_e) = rk4_sub(p, &state, &f0, n, (c0, ce), hold)?;
+                let (ye, inc_e) = rk4_sub(p, &state, f0, n, (c0, ce), hold)?;
                 let at_exit = renormalised(&state, &ye, inc_e);
                 let fe = evaluate(
                     p,
@@ -304,7 +306,7 @@ pub fn advance<T: Real>(
                     hold,
                     phi_int: state.phi_int,
                     y0: &state.y,
-                    f0: &f0,
+                    f0,
                     y1: &ye,
                     f1: &fe,
                 });
@@ -314,13 +316,14 @@ pub fn advance<T: Real>(
             // On the load pieces of the sub-step that starts here (an exit within a snap of a
             // pulse corner starts past it).
             let next_hold = 0.5 * (c0 + p.load.next_corner(n, c0));
-            f0 = evaluate(
+            start = evaluate(
                 p,
                 state.phi_int,
                 &state.y,
                 StageTime::new(n, c0, next_hold),
                 Some(&branches),
             );
+            f0 = &start;
             continue;
         }
         limited |= f1.exits.any();
@@ -331,24 +334,23 @@ pub fn advance<T: Real>(
             hold,
             phi_int: state.phi_int,
             y0: &state.y,
-            f0: &f0,
+            f0,
             y1: &y1,
-            f1: &f1,
+            f1,
         });
         state = end;
         if c1 == 1.0 {
             let next_hold = 0.5 * p.load.next_corner(n + 1, 0.0);
-            let eval = if !f1.exits.any() && p.load.same_pieces_across(n, hold, next_hold) {
-                f1
-            } else {
-                evaluate(p, state.phi_int, &state.y, StageTime::new(n + 1, 0.0, next_hold), None)
-            };
-            return Ok(Advanced { state, eval, limited });
+            if f1.exits.any() || !p.load.same_pieces_across(n, hold, next_hold) {
+                *out = evaluate(p, state.phi_int, &state.y, StageTime::new(n + 1, 0.0, next_hold), None);
+            }
+            return Ok(Advanced { state, limited });
         }
         // A pulse corner: the next sub-step holds the load's next pieces.
         let next_hold = 0.5 * (c1 + p.load.next_corner(n, c1));
         let held = (!f1.exits.any()).then_some(&f1.branches);
-        f0 = evaluate(p, state.phi_int, &state.y, StageTime::new(n, c1, next_hold), held);
+        start = evaluate(p, state.phi_int, &state.y, StageTime::new(n, c1, next_hold), held);
+        f0 = &start;
         c0 = c1;
     }
 }

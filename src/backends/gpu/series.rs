@@ -119,7 +119,7 @@ fn observation<R: GpuReal>(p: &Params<f64>, row: &ObservationRow<R>, n: u64) -> 
     let currents = p.motor.has_currents.then(|| {
         let theta = p.motor.circuit.omega_e * t;
         Currents {
-            a: d * libm::cos(theta) - q * libm::sin(theta),
+            a: Some(d * libm::cos(theta) - q * libm::sin(theta)),
             d,
             q,
             amp: libm::hypot(d, q),
