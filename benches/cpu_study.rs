@@ -9,8 +9,10 @@
 //! the CPU reports (AVX-512 8, AVX2 4, else 2: SSE2 or NEON), the clock from `/proc/cpuinfo`.
 //!
 //! Run `cargo bench --bench cpu_study` (about two minutes here). `DRUMDRIVE_BASELINE=PATH`
-//! also runs an older `drumdrive` binary on the same study, one after the other in the same
-//! sitting, and prints the ratio. `-- --test` is the CI smoke mode (8 instances, 400 steps).
+//! (several paths joined by `:`) also runs older `drumdrive` binaries on the same study, in
+//! the same sitting, and prints the ratios. Each binary and thread count runs
+//! `DRUMDRIVE_BENCH_REPEATS` times (3), the binaries alternating, and the fastest run counts.
+//! `-- --test` is the CI smoke mode (8 instances, 400 steps, one run).
 //!
 //! The study: `scenarios/seam-inclusions.toml` (loaded start, tolerances, ISO grade 7 tooth
 //! errors, Poisson inclusions) with `dt = 5e-6`, `t_from = 0.1`, `t_to = 0.2` (40 000 steps,
@@ -128,28 +130,51 @@ fn main() {
     println!("study: seam-inclusions at dt = 5 µs, {instances} instances × {steps} steps");
 
     let this = PathBuf::from(env!("CARGO_BIN_EXE_drumdrive"));
-    let mut binaries = vec![("this build", this)];
-    if let Some(base) = std::env::var_os("DRUMDRIVE_BASELINE") {
-        binaries.push(("baseline", PathBuf::from(base)));
-    }
-    let mut rates = vec![];
-    for (name, binary) in &binaries {
-        for threads in [1, 2] {
-            let secs = run(binary, &scenario, threads);
-            let rate = (instances * steps) as f64 / secs;
-            let used = cores.min(threads) as f64 / cores as f64;
-            println!(
-                "{name}: {threads} thread(s): {rate:.4e} instance-steps/s ({secs:.2} s), \
-                 {:.2} % of the peak ({:.2} % of the peak of the cores used)",
-                100.0 * rate * FLOPS_PER_STEP / peak,
-                100.0 * rate * FLOPS_PER_STEP / (peak * used),
-            );
-            rates.push((name, threads, rate));
+    let mut binaries = vec![("this build".to_string(), this)];
+    if let Some(list) = std::env::var_os("DRUMDRIVE_BASELINE") {
+        for path in std::env::split_paths(&list) {
+            let name = format!("baseline {}", path.display());
+            binaries.push((name, path));
         }
     }
-    for &(_, threads, rate) in rates.iter().filter(|r| *r.0 == "this build") {
-        if let Some(&(_, _, base)) = rates.iter().find(|r| *r.0 == "baseline" && r.1 == threads) {
-            println!("{threads} thread(s): this build / baseline = {:.2}×", rate / base);
+    // The guest's speed drifts by tens of per cent between runs a minute apart: every binary
+    // runs `repeats` times, the binaries alternating, and its fastest run counts.
+    let repeats: usize = if smoke {
+        1
+    } else {
+        std::env::var("DRUMDRIVE_BENCH_REPEATS").map_or(3, |v| v.parse().expect("DRUMDRIVE_BENCH_REPEATS is a count"))
+    };
+    println!("each binary and thread count runs {repeats} times, alternating; the fastest counts");
+    let mut best = vec![f64::INFINITY; binaries.len() * 2];
+    for _ in 0..repeats {
+        for (b, (_, binary)) in binaries.iter().enumerate() {
+            for (t, threads) in [1, 2].into_iter().enumerate() {
+                let secs = run(binary, &scenario, threads);
+                best[2 * b + t] = best[2 * b + t].min(secs);
+            }
+        }
+    }
+    let rate = |b: usize, t: usize| (instances * steps) as f64 / best[2 * b + t];
+    for (b, (name, _)) in binaries.iter().enumerate() {
+        for (t, threads) in [1usize, 2].into_iter().enumerate() {
+            let used = cores.min(threads) as f64 / cores as f64;
+            println!(
+                "{name}: {threads} thread(s): {:.4e} instance-steps/s ({:.2} s), \
+                 {:.2} % of the peak ({:.2} % of the peak of the cores used)",
+                rate(b, t),
+                best[2 * b + t],
+                100.0 * rate(b, t) * FLOPS_PER_STEP / peak,
+                100.0 * rate(b, t) * FLOPS_PER_STEP / (peak * used),
+            );
+        }
+        println!("{name}: 2 threads / 1 thread = {:.2}×", rate(b, 1) / rate(b, 0));
+    }
+    for (b, (name, _)) in binaries.iter().enumerate().skip(1) {
+        for (t, threads) in [1, 2].into_iter().enumerate() {
+            println!(
+                "{threads} thread(s): this build / {name} = {:.2}×",
+                rate(0, t) / rate(b, t)
+            );
         }
     }
 }
