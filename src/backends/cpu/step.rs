@@ -235,7 +235,7 @@ fn first_exit<T: Real>(
     hi
 }
 
-/// The step from grid state n to n + 1 (its end evaluation is written to `advance`'s `end`).
+/// The step from grid state n to n + 1 (its end evaluation is written to `advance`'s `out`).
 pub struct Advanced<T> {
     /// The state at n + 1.
     pub state: State<T>,
@@ -247,8 +247,8 @@ pub struct Advanced<T> {
 /// `(s, n)` on its own branches. `piece` sees every accepted sub-step. Returns the step and
 /// writes the evaluation at its end on the end state's own branches, the first stage of the
 /// next step, to `out`; or returns the first table excursion met by a stage (`out` is then
-/// scratch). The evaluations are written in place rather than returned and moved: at about
-/// 2 kB each their copies were 9 % of a study's time (issue 12 item 3).
+/// scratch). The evaluations are written in place rather than returned and moved, which
+/// saves copies of about 2 kB each (memmove was 9 % of a study's profile, issue 12 item 3).
 #[inline]
 pub fn advance<T: Real>(
     p: &Params<T>,
