@@ -141,11 +141,7 @@ fn check_crossings(scenario: &Path, dir: &Path) -> usize {
 
 /// The paper scenario with `from` replaced by `to` in its text, written into `dir`.
 fn variant(dir: &Path, name: &str, replacements: &[(&str, &str)]) -> std::path::PathBuf {
-    let mut text = std::fs::read_to_string(PAPER).unwrap();
-    for (from, to) in replacements {
-        assert!(text.contains(from), "{PAPER} lacks {from:?}");
-        text = text.replace(from, to);
-    }
+    let text = common::edited(std::fs::read_to_string(PAPER).unwrap(), replacements, PAPER);
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, text).unwrap();
     path

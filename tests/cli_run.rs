@@ -9,11 +9,8 @@ use std::path::Path;
 
 /// The paper-dynamic scenario with `edits` applied to its text, written to `dir/name`.
 fn scenario(dir: &Path, name: &str, edits: &[(&str, &str)]) -> String {
-    let mut text = std::fs::read_to_string("scenarios/paper-dynamic.toml").unwrap();
-    for (from, to) in edits {
-        assert!(text.contains(from), "scenario has no {from:?}");
-        text = text.replace(from, to);
-    }
+    let path_in = "scenarios/paper-dynamic.toml";
+    let text = common::edited(std::fs::read_to_string(path_in).unwrap(), edits, path_in);
     let path = dir.join(name);
     std::fs::write(&path, text).unwrap();
     path.to_str().unwrap().to_string()

@@ -3,15 +3,13 @@
 //! kind of input: toleranced scalars (random, lhs, saltelli), tooth records (grade and
 //! explicit distributions), and inclusions.
 
+mod common;
+
 use drumdrive::scenario::Scenario;
 use drumdrive::study::plan::StudyPlan;
 
 fn plan(path: &str, edits: &[(&str, &str)]) -> StudyPlan {
-    let mut text = std::fs::read_to_string(path).unwrap();
-    for (from, to) in edits {
-        assert!(text.contains(from), "{from:?} not in {path}");
-        text = text.replace(from, to);
-    }
+    let text = common::edited(std::fs::read_to_string(path).unwrap(), edits, path);
     let scenario = Scenario::from_toml_str(&text, path).unwrap_or_else(|e| panic!("{e}"));
     StudyPlan::new(&scenario.with_instances(40).unwrap()).unwrap()
 }

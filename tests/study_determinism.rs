@@ -46,12 +46,7 @@ value = 0.5
 
 /// The loaded paper scenario with `study` appended and `edits` applied, written to `dir`.
 fn scenario(dir: &Path, study: &str, edits: &[(&str, &str)]) -> String {
-    let mut text = common::early_pulse_paper_case();
-    text.push_str(study);
-    for (from, to) in edits {
-        assert!(text.contains(from), "no {from:?} in the scenario");
-        text = text.replace(from, to);
-    }
+    let text = common::edited(common::early_pulse_paper_case() + study, edits, "the scenario");
     let path = dir.join("study.toml");
     std::fs::write(&path, text).unwrap();
     path.to_str().unwrap().to_string()

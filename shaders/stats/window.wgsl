@@ -201,7 +201,8 @@ fn add_steady(sums: SteadySums, o: Observed, e: Eval, p: InstanceParams) -> Stea
 
 /// Number of pairs of `now` that were in contact at the previous step end and are not now,
 /// though still in the zone; pairs are followed across steps by the cycle in which they
-/// entered: pair j now was pair j − shift before. `SeparationTracker::update` without its loop.
+/// entered: pair j now was pair j − shift before. `SeparationTracker::update` and its
+/// `separation_events`.
 fn separation_events(last: Tracker, now: MeshState) -> u32 {
     let shift = now.cycle - last.cycle;
     var before = 0u;

@@ -377,6 +377,20 @@ fn correlations(t: &ReadTable) -> Result<Option<Figure>, ReportError> {
     }))
 }
 
+/// Line `k` of `lines`, labelled `"{what} {k}"` in colour k, with the lines before it added
+/// (empty) where they are missing.
+fn numbered_line<'a>(lines: &'a mut Vec<Line>, k: usize, what: &str) -> &'a mut Line {
+    while lines.len() <= k {
+        let i = lines.len();
+        lines.push(Line {
+            label: Some(format!("{what} {i}")),
+            colour: i,
+            points: Vec::new(),
+        });
+    }
+    &mut lines[k]
+}
+
 /// A subset study's level thresholds against the level, one line per run.
 fn levels(t: &ReadTable) -> Result<Figure, ReportError> {
     let run = t.i64_column("run")?;
@@ -384,16 +398,9 @@ fn levels(t: &ReadTable) -> Result<Figure, ReportError> {
     let threshold = t.f64_column("threshold")?;
     let mut lines: Vec<Line> = Vec::new();
     for i in 0..t.num_rows() {
-        let r = run[i] as usize;
-        while lines.len() <= r {
-            let k = lines.len();
-            lines.push(Line {
-                label: Some(format!("run {k}")),
-                colour: k,
-                points: Vec::new(),
-            });
-        }
-        lines[r].points.push((level[i] as f64, threshold[i]));
+        numbered_line(&mut lines, run[i] as usize, "run")
+            .points
+            .push((level[i] as f64, threshold[i]));
     }
     Ok(Figure {
         name: "subset_levels".to_owned(),
@@ -446,20 +453,13 @@ fn conditional_samples(
         *counts.entry((run, level)).or_default() += 1;
     }
     for &(run, level, response) in &samples {
-        let l = level.max(0) as usize;
-        while by_level.len() <= l {
-            let k = by_level.len();
-            by_level.push(Line {
-                label: Some(format!("level {k}")),
-                colour: k,
-                points: Vec::new(),
-            });
-        }
         let k = seen.entry((run, level)).or_default();
         let (a, b) = band(run, level);
         let x = a + (b - a) * (*k as f64 + 0.5) / counts[&(run, level)] as f64;
         *k += 1;
-        by_level[l].points.push((x, response));
+        numbered_line(&mut by_level, level.max(0) as usize, "level")
+            .points
+            .push((x, response));
     }
     let (run, level) = (subset.i64_column("run")?, subset.i64_column("level")?);
     let threshold = subset.f64_column("threshold")?;

@@ -210,7 +210,7 @@ impl SeparationTracker {
     /// though still in the zone. Remembers `now`.
     pub fn update<T: Copy>(&mut self, now: &MeshState<T>) -> u32 {
         let events = self.last.map_or(0, |prev| {
-            separations(
+            separation_events(
                 now.in_zone & !now.contact,
                 prev.contact,
                 now.cycle.wrapping_sub(prev.cycle),
@@ -230,10 +230,11 @@ impl SeparationTracker {
 
 /// How many of the pairs `open` (bit j: pair j in the zone and out of contact now) were in
 /// contact at the previous step end, when pair j now is pair `j − shift` then (`contact`, bit
-/// j′), for j, j′ in 0…7: `popcount(open & (contact shifted by shift))`, one bit operation for
-/// the eight-pair loop it replaces (issue 12 item 3, `separations_match_the_pair_loop`).
+/// j′), for j, j′ in 0…7: `popcount(open & (contact shifted by shift))`, as the WGSL twin
+/// `separation_events` (shaders/stats/window.wgsl) counts them, in place of an eight-pair loop
+/// (issue 12 item 3, `separations_match_the_pair_loop`).
 #[inline]
-fn separations(open: u8, contact: u8, shift: i64) -> u32 {
+fn separation_events(open: u8, contact: u8, shift: i64) -> u32 {
     let moved = match shift {
         0..=7 => (contact as u32) << shift,
         -7..=-1 => (contact as u32) >> -shift,
@@ -484,9 +485,9 @@ impl InstanceStats {
 
 #[cfg(test)]
 mod tests {
-    use super::{separations, Derived};
+    use super::{separation_events, Derived};
 
-    /// The eight-pair loop `separations` replaced: pair j of `open` separated if pair
+    /// The eight-pair loop `separation_events` replaced: pair j of `open` separated if pair
     /// `j − shift` was in `contact`.
     fn separations_by_pairs(open: u8, contact: u8, shift: i64) -> u32 {
         let mut events = 0;
@@ -505,14 +506,14 @@ mod tests {
             for open in 0..=255u8 {
                 for contact in 0..=255u8 {
                     assert_eq!(
-                        separations(open, contact, shift),
+                        separation_events(open, contact, shift),
                         separations_by_pairs(open, contact, shift),
                         "open {open:#010b}, contact {contact:#010b}, shift {shift}"
                     );
                 }
             }
         }
-        assert_eq!(separations(0b0000_0110, 0b0000_0011, 1), 2);
+        assert_eq!(separation_events(0b0000_0110, 0b0000_0011, 1), 2);
     }
 
     #[test]

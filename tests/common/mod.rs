@@ -128,6 +128,16 @@ pub fn assert_rel(got: f64, want: f64, tol: f64, what: &str) {
     );
 }
 
+/// `text` with each `(from, to)` of `edits` replaced, each `from` asserted present in it
+/// (`what` names the text in the message).
+pub fn edited(mut text: String, edits: &[(&str, &str)], what: &str) -> String {
+    for (from, to) in edits {
+        assert!(text.contains(from), "{what} lacks {from:?}");
+        text = text.replace(from, to);
+    }
+    text
+}
+
 /// `scenarios/paper-dynamic-loaded.toml` with its pulse moved to 30–35 ms, so that a study
 /// window of 20–40 ms holds it: the short drivetrain case of the study tests (append a
 /// `[study]`).

@@ -248,7 +248,8 @@ pub struct Advanced<T> {
 /// writes the evaluation at its end on the end state's own branches, the first stage of the
 /// next step, to `out`; or returns the first table excursion met by a stage (`out` is then
 /// scratch). The evaluations are written in place rather than returned and moved, which
-/// saves copies of about 2 kB each (memmove was 9 % of a study's profile, issue 12 item 3).
+/// saves copies of about 2 kB each (issue 12 item 3; the profile before and after is in
+/// benches/RESULTS-cpu.md, 2026-12-22).
 #[inline]
 pub fn advance<T: Real>(
     p: &Params<T>,
