@@ -2,11 +2,12 @@
 //! study` on the shipped seam study at dt = 5 µs, with its statistics, thresholds and Parquet
 //! rows, on 1 and 2 threads. It prints instance-steps/s and the fraction of the machine's f64
 //! vector peak it reaches, counting the 2519 flops per step of `benches/cpu_step.rs` (the
-//! yardstick, kept fixed).
+//! yardstick, kept fixed), with the lane width it computes in (`drumdrive.cpu_lanes`).
 //!
 //! The machine's peak is `cores × clock × lanes × 2`: two floating-point ports, no fused
 //! multiply-add (the model has none), `lanes` f64 per vector from the widest instruction set
-//! the CPU reports (AVX-512 8, AVX2 4, else 2: SSE2 or NEON), the clock from `/proc/cpuinfo`.
+//! the CPU reports (`Isa::detect`: AVX-512 8, AVX2 4, else 2: SSE2 or NEON), the clock from
+//! `/proc/cpuinfo`.
 //!
 //! Run `cargo bench --bench cpu_study` (about two minutes here). `DRUMDRIVE_BASELINE=PATH`
 //! (several paths joined by `:`) also runs older `drumdrive` binaries on the same study, in
@@ -18,6 +19,7 @@
 //! errors, Poisson inclusions) with `dt = 5e-6`, `t_from = 0.1`, `t_to = 0.2` (40 000 steps,
 //! statistics over the last 20 000) and `instances` instances.
 
+use drumdrive::backends::cpu::lanes::{default_width, Isa};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -79,24 +81,6 @@ fn run(binary: &Path, scenario: &Path, threads: usize) -> f64 {
     secs
 }
 
-/// f64 lanes of the widest vector instruction set this CPU has.
-fn machine_lanes() -> (u32, &'static str) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            return (8, "AVX-512");
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            return (4, "AVX2");
-        }
-        (2, "SSE2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        (2, "NEON or equivalent")
-    }
-}
-
 /// The CPU's model name and clock, GHz, from `/proc/cpuinfo` (2.0 GHz assumed where absent).
 fn machine_clock() -> (String, f64) {
     let info = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
@@ -122,10 +106,18 @@ fn main() {
     std::fs::write(&scenario, scenario_text(instances, t_to)).expect("scenario written");
 
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let (lanes, isa) = machine_lanes();
+    let isa = Isa::detect();
+    let lanes = isa.register_lanes();
     let (cpu, ghz) = machine_clock();
     let peak = cores as f64 * ghz * 1e9 * lanes as f64 * 2.0;
-    println!("machine: {cpu}, {cores} cores at {ghz:.2} GHz, {isa} ({lanes} f64 lanes)");
+    println!(
+        "machine: {cpu}, {cores} cores at {ghz:.2} GHz, {} ({lanes} f64 per register)",
+        isa.name()
+    );
+    println!(
+        "this build computes {} instances per vector (drumdrive.cpu_lanes)",
+        default_width()
+    );
     println!("f64 vector peak without fma: {:.1} GFLOP/s", peak / 1e9);
     println!("study: seam-inclusions at dt = 5 µs, {instances} instances × {steps} steps");
 

@@ -22,18 +22,22 @@ pub struct ComputedBy {
     pub backend: String,
     /// `"f64"` or `"f32"`.
     pub precision: String,
-    /// The backend's own keys (adapter, driver, wgpu version, shader hash on the GPU); empty
-    /// on the CPU.
+    /// The backend's own keys (adapter, driver, wgpu version, shader hash on the GPU; the
+    /// math and the lane width on the CPU), sorted by key: the order a part's metadata gives
+    /// them back in, so that a file rewritten from a part's metadata (`study --resume`,
+    /// `summarize`) has the bytes of the file written at first.
     pub device: Vec<(String, String)>,
 }
 
 impl ComputedBy {
     /// What `backend` says of itself.
     pub fn of(backend: &dyn Backend) -> ComputedBy {
+        let mut device = backend.provenance();
+        device.sort();
         ComputedBy {
             backend: backend.name().to_string(),
             precision: backend.precision().name().to_string(),
-            device: backend.provenance(),
+            device,
         }
     }
 

@@ -13,7 +13,8 @@
 //!   (`drumdrive.study_id`, `drumdrive.scenario` and `ARROW:schema` included), except that the
 //!   values of `drumdrive.version` and `drumdrive.git_commit` change with every build and are not
 //!   compared. Keys the fixture lacks (the refactor adds e.g. `drumdrive.schema_version` and
-//!   `drumdrive.compute_id`) are allowed.
+//!   `drumdrive.compute_id`) are allowed. The CPU computes in lanes of [`LANES`] instances
+//!   everywhere, so that `drumdrive.compute_id` (which hashes the width) is machine-independent.
 //!
 //! The Parquet layout (row groups, pages, compression) is not compared: rows are compared in file
 //! order across all row groups. Every check can fail: flipping one bit of a fixture (a value, or
@@ -71,6 +72,11 @@ const CASES: [&str; 10] = [
 
 /// Metadata keys whose values change with every build: present, but their values not compared.
 const BUILD_KEYS: [&str; 2] = ["drumdrive.version", "drumdrive.git_commit"];
+
+/// The CPU's lane width for every case (`DRUMDRIVE_CPU_LANES`): it enters
+/// `drumdrive.compute_id`, and the width a machine picks by itself depends on its CPU. The rows
+/// are the same for every width (`tests/lanes.rs`); 4 runs on any CPU.
+const LANES: &str = "4";
 
 #[test]
 fn golden_study_gpu_validate() {
@@ -241,6 +247,7 @@ fn arg(path: &Path) -> &str {
 fn drumdrive(args: &[&str]) {
     let out = Command::new(env!("CARGO_BIN_EXE_drumdrive"))
         .args(args)
+        .env("DRUMDRIVE_CPU_LANES", LANES)
         .output()
         .unwrap();
     assert!(

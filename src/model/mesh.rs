@@ -290,7 +290,7 @@ impl<T: Real> MeshLaw<T> {
     /// Whether pair j is in the zone on a segment whose midpoint is `mid`, and its relief ramp
     /// there: `Some(true)` rising `ξ/ξr`, `Some(false)` falling `(1 − ξ)/ξr`, `None` flat.
     #[inline(always)]
-    fn pair_shape(&self, mid: T, j: usize) -> (bool, Option<bool>) {
+    pub(crate) fn pair_shape(&self, mid: T, j: usize) -> (bool, Option<bool>) {
         let xm = (mid + T::of(j as f64)) * self.inv_eps;
         if xm >= T::one() {
             return (false, None);
@@ -527,7 +527,7 @@ fn first_teeth<T>(pos: &MeshPosition<T>, cycle: i64, z1: usize, z2: usize) -> (u
 /// (a subtraction and, for gears with fewer teeth than pairs, a few additions instead of a
 /// second integer division).
 #[inline(always)]
-fn back(t0: usize, j: usize, z: usize) -> usize {
+pub(crate) fn back(t0: usize, j: usize, z: usize) -> usize {
     let mut t = t0 as i64 - j as i64;
     while t < 0 {
         t += z as i64;

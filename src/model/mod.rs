@@ -6,6 +6,8 @@
 //! - [`state`], [`rhs`], [`initial`]: what the integrator carries and its right-hand side (§6);
 //! - [`branches`], [`dense`]: the held branches of the piecewise right-hand side, and the
 //!   cubic Hermite interpolant of the state over a (sub-)step (§10, issue 11);
+//! - [`lanes`], [`rhs_lanes`]: W instances side by side in vector lanes, and the held
+//!   right-hand side over them, with the scalar code's bits (issue 12);
 //! - [`modes`]: natural frequencies of the linearised mechanics and the RK4 step limits (§9).
 
 pub mod branches;
@@ -13,6 +15,7 @@ pub mod dense;
 pub mod design;
 pub mod energy;
 pub mod initial;
+pub mod lanes;
 pub mod load;
 pub mod mesh;
 pub mod modes;
@@ -22,5 +25,6 @@ pub mod params;
 pub mod planetary;
 pub mod real;
 pub mod rhs;
+pub mod rhs_lanes;
 pub mod state;
 pub mod teeth;

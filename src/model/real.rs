@@ -77,7 +77,7 @@ impl Real for f32 {
 
 /// Taylor coefficients of `sin a = a + a³·S(a²)` on [−π/4, π/4], highest first
 /// (`(−1)^k/(2k+1)!`, k = 8 … 1). The truncation error, π/4 to the 19th over 19!, is 5e-17.
-const SIN: [f64; 7] = [
+pub(crate) const SIN: [f64; 7] = [
     -7.647163731819816e-13,
     1.6059043836821613e-10,
     -2.505210838544172e-8,
@@ -89,7 +89,7 @@ const SIN: [f64; 7] = [
 
 /// Taylor coefficients of `cos a = 1 + a²·C(a²)` on [−π/4, π/4], highest first
 /// (`(−1)^k/(2k)!`, k = 8 … 1); truncation error 6e-17.
-const COS: [f64; 8] = [
+pub(crate) const COS: [f64; 8] = [
     4.779477332387385e-14,
     -1.1470745597729725e-11,
     2.08767569878681e-9,

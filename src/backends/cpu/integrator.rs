@@ -5,7 +5,7 @@ use crate::model::load::StageTime;
 use crate::model::params::Params;
 use crate::model::real::Real;
 use crate::model::rhs::{evaluate_state, Eval};
-use crate::model::state::{Layout, State};
+use crate::model::state::{Layout, State, MAX_DIM};
 
 /// Why an integration stopped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -72,10 +72,58 @@ impl<'a, T: Real> Integrator<'a, T> {
                 hi,
             }
         })?;
-        self.n += 1;
-        self.state = next.state;
-        self.current = 1 - self.current;
         self.limited_steps += next.limited as u64;
+        self.stepped(next.state)
+    }
+
+    /// The evaluation at the current state and the entry the next step's end evaluation is
+    /// written to (see [`Integrator::accept`]).
+    pub(super) fn current_and_next(&mut self) -> (&Eval<T>, &mut Eval<T>) {
+        let [first, second] = &mut self.evals;
+        if self.current == 0 {
+            (first, second)
+        } else {
+            (second, first)
+        }
+    }
+
+    /// Advances one step that was computed elsewhere, the lane driver's common step
+    /// (`super::lanes`): one held sub-step over the whole step with no exit and no pulse
+    /// corner, ending at `y1` (relative to the current phase) and renormalised to `end`, its
+    /// end evaluation already written to [`Integrator::current_and_next`]. `piece` sees the
+    /// sub-step as [`Integrator::step`] would show it.
+    pub(super) fn accept(
+        &mut self,
+        y1: &[T; MAX_DIM],
+        end: State<T>,
+        piece: &mut dyn FnMut(&Piece<T>),
+    ) -> Result<(), RunError> {
+        let [first, second] = &self.evals;
+        let (f0, f1) = if self.current == 0 {
+            (first, second)
+        } else {
+            (second, first)
+        };
+        piece(&Piece {
+            n: self.n,
+            c0: 0.0,
+            c1: 1.0,
+            hold: 0.5,
+            phi_int: self.state.phi_int,
+            y0: &self.state.y,
+            f0,
+            y1,
+            f1,
+        });
+        self.stepped(end)
+    }
+
+    /// Moves to the state at the end of a step (its evaluation is the other entry) and checks
+    /// it.
+    fn stepped(&mut self, state: State<T>) -> Result<(), RunError> {
+        self.n += 1;
+        self.state = state;
+        self.current = 1 - self.current;
         let dim = Layout {
             planets: self.params.planets,
         }
@@ -123,7 +171,7 @@ impl<'a, T: Real> Integrator<'a, T> {
         &self.evals[self.current]
     }
 
-    pub fn params(&self) -> &Params<T> {
+    pub fn params(&self) -> &'a Params<T> {
         self.params
     }
 

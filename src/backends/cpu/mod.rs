@@ -6,11 +6,14 @@
 //!   `shaders/backends/step.wgsl`, MODEL.md §10);
 //! - [`crest`]: the window extremes from dense output (twin of `shaders/backends/crest.wgsl`);
 //! - [`integrator`]: an instance stepped one step at a time;
+//! - [`lanes`]: W instances stepped in lockstep, their common steps in vector lanes (the
+//!   same bits as alone);
 //! - [`run`]: a case end to end with its statistics and fatigue (twin of
 //!   `shaders/backends/run.wgsl`).
 
 pub mod crest;
 pub mod integrator;
+pub mod lanes;
 pub mod run;
 pub mod step;
 
@@ -23,7 +26,9 @@ use rayon::prelude::*;
 /// Instances per batch on the CPU unless the user says otherwise.
 pub const DEFAULT_BATCH: usize = 256;
 
-/// The f64 reference: each instance integrated alone by [`run::integrate_instance`].
+/// The f64 reference: the instances of a batch in groups of [`lanes::default_width`], each
+/// group in vector lanes with the bits of each instance integrated alone by
+/// [`run::integrate_instance`].
 #[derive(Debug, Clone, Copy, Default)]
 pub struct CpuBackend;
 
@@ -39,7 +44,10 @@ impl Backend for CpuBackend {
     /// The transcendental functions the rows were computed with (`drumdrive.math`), so that
     /// the compute id tells rows of the project's own sine from the platform's (issue 12).
     fn provenance(&self) -> Vec<(String, String)> {
-        vec![("drumdrive.math".into(), crate::model::real::MATH.into())]
+        vec![
+            ("drumdrive.math".into(), crate::model::real::MATH.into()),
+            ("drumdrive.cpu_lanes".into(), lanes::default_width().to_string()),
+        ]
     }
 
     fn default_batch(&self) -> usize {
@@ -47,10 +55,12 @@ impl Backend for CpuBackend {
     }
 
     fn integrate_batch(&self, inputs: &[InstanceInputs], how: &Integration) -> Result<Batch, BackendError> {
-        let results = inputs
-            .par_iter()
-            .map(|x| run::integrate_instance::<f64>(x, how, None).0)
+        let width = lanes::default_width();
+        let groups: Vec<Vec<_>> = inputs
+            .par_chunks(width)
+            .map(|group| run::integrate_instances(group, how, width))
             .collect();
+        let results = groups.into_iter().flatten().collect();
         Ok(Batch {
             results,
             spectra: Vec::new(),

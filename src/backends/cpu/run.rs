@@ -12,6 +12,7 @@ use crate::integration::{diverges, Fate, InstanceInputs, InstanceResult, Integra
 use crate::model::observe::observe;
 use crate::model::params::Params;
 use crate::model::real::Real;
+use crate::model::state::{State, MAX_DIM};
 use crate::output::timeseries::TimeSeries;
 use crate::stats::window::InstanceStats;
 
@@ -22,73 +23,153 @@ use crate::stats::window::InstanceStats;
 /// table (MODEL.md §9); the caller decides what each fate means for its outputs.
 pub fn integrate_series<T: Real>(case: &SeriesCase, progress: &mut dyn FnMut(u64)) -> SeriesOutput {
     let p: Params<T> = case.params.cast();
-    let mut it = Integrator::new(&p, case.initial.cast());
-    let mut series = TimeSeries::new(p.planets, p.motor.has_currents);
-    let mut stats = InstanceStats::new(case.window, p.planets, p.motor.sk);
-    let planets = p.planets;
-    let backlash = case.params.design.planetary.backlash;
-    let mut crests = Crests::default();
-    let mut fatigue = case
-        .fatigue
-        .map(|(config, w)| InstanceFatigue::new(&config, &p.design.planetary, w));
-    let ended = |fate, series, stats: &InstanceStats, reason| SeriesOutput {
-        fate,
-        series,
-        stats: stats.finish(),
-        fatigue: None,
-        reason,
-    };
+    let mut run = Run::new(case, &p);
     for k in 0..=case.steps {
-        if k > 0 {
-            match it.step(&mut |piece| crests.offer(&p, piece, &mut stats)) {
-                Ok(()) => {}
-                Err(RunError::NonFinite { step, .. }) => {
-                    return ended(Fate::Diverged { step }, series, &stats, None);
+        let stepped = if k > 0 { run.step() } else { Ok(()) };
+        match stepped.and_then(|()| run.record(k)) {
+            Ok(()) if k % 4096 == 0 => progress(k),
+            Ok(()) => {}
+            Err(stop) => {
+                // A stall is recorded before it ends the run, so its progress is reported.
+                if matches!(stop.fate, Fate::Stalled { .. }) {
+                    if k % 4096 == 0 {
+                        progress(k);
+                    }
+                    progress(case.steps);
                 }
-                Err(e @ RunError::OutsideTable { step, .. }) => {
-                    return ended(Fate::OutsideTable { step }, series, &stats, Some(e.to_string()));
-                }
+                return run.end(stop);
             }
-        }
-        stats.limited_steps = it.limited_steps();
-        let e = it.eval();
-        let meshes = e.sp[..planets].iter().chain(&e.pr[..planets]);
-        if meshes
-            .map(|m| m.compression.f64())
-            .any(|d| diverges(d, backlash, case.max_compression))
-        {
-            return ended(Fate::Diverged { step: k as i64 }, series, &stats, None);
-        }
-        let row = case.record_every.is_some_and(|r| k % r == 0);
-        let o = observe(&p, e, it.time(), row);
-        stats.record(k as i64, &o, &e.sp[..planets], &e.pr[..planets]);
-        if let Some(f) = fatigue.as_mut() {
-            f.record(k as i64, &o, &e.sp[..planets], &e.pr[..planets]);
-        }
-        if row {
-            series.push(&o);
-        }
-        if k % 4096 == 0 {
-            progress(k);
-        }
-        if let Some(step) = stats.stall_step {
-            progress(case.steps);
-            return SeriesOutput {
-                fate: Fate::Stalled { step },
-                series,
-                stats: stats.finish(),
-                fatigue: fatigue.map(|f| f.finish(p.dt)),
-                reason: None,
-            };
         }
     }
     progress(case.steps);
-    SeriesOutput {
+    run.end(Stop::COMPLETED)
+}
+
+/// Why an instance's integration ends: its fate, the table excursion's message, and whether
+/// its fatigue results count (completed and stalled instances).
+pub(super) struct Stop {
+    fate: Fate,
+    reason: Option<String>,
+    fatigue: bool,
+}
+
+impl Stop {
+    pub(super) const COMPLETED: Stop = Stop {
         fate: Fate::Completed,
-        series,
-        stats: stats.finish(),
-        fatigue: fatigue.map(|f| f.finish(p.dt)),
         reason: None,
+        fatigue: true,
+    };
+}
+
+/// One case being integrated: its integrator and what observes each step (statistics, crest
+/// search, fatigue, the time series). The scalar loop of [`integrate_series`] and the lane
+/// driver (`super::lanes`) step it the same way: a step, then [`Run::record`].
+pub(super) struct Run<'a, T: Real> {
+    case: &'a SeriesCase,
+    pub(super) it: Integrator<'a, T>,
+    series: TimeSeries,
+    stats: InstanceStats,
+    crests: Crests<T>,
+    fatigue: Option<InstanceFatigue>,
+}
+
+impl<'a, T: Real> Run<'a, T> {
+    /// `case` at its initial state, integrated with parameters `p` (the case's, in `T`).
+    pub(super) fn new(case: &'a SeriesCase, p: &'a Params<T>) -> Self {
+        Run {
+            case,
+            it: Integrator::new(p, case.initial.cast()),
+            series: TimeSeries::new(p.planets, p.motor.has_currents),
+            stats: InstanceStats::new(case.window, p.planets, p.motor.sk),
+            crests: Crests::default(),
+            fatigue: case
+                .fatigue
+                .map(|(config, w)| InstanceFatigue::new(&config, &p.design.planetary, w)),
+        }
+    }
+
+    /// Advances one step in the scalar code.
+    pub(super) fn step(&mut self) -> Result<(), Stop> {
+        let (crests, stats) = (&mut self.crests, &mut self.stats);
+        let p = self.it.params();
+        let result = self.it.step(&mut |piece| crests.offer(p, piece, stats));
+        self.stepped(result)
+    }
+
+    /// Advances one step by the common step the lane driver computed and wrote to the
+    /// integrator's next evaluation (`Integrator::accept`).
+    pub(super) fn accept(&mut self, y1: &[T; MAX_DIM], end: State<T>) -> Result<(), Stop> {
+        let (crests, stats) = (&mut self.crests, &mut self.stats);
+        let p = self.it.params();
+        let result = self.it.accept(y1, end, &mut |piece| crests.offer(p, piece, stats));
+        self.stepped(result)
+    }
+
+    fn stepped(&self, result: Result<(), RunError>) -> Result<(), Stop> {
+        match result {
+            Ok(()) => Ok(()),
+            Err(RunError::NonFinite { step, .. }) => Err(Stop {
+                fate: Fate::Diverged { step },
+                reason: None,
+                fatigue: false,
+            }),
+            Err(e @ RunError::OutsideTable { step, .. }) => Err(Stop {
+                fate: Fate::OutsideTable { step },
+                reason: Some(e.to_string()),
+                fatigue: false,
+            }),
+        }
+    }
+
+    /// Observes state `k` (the current one): the divergence bound, the statistics, fatigue and
+    /// the row; a stall inside the window ends the integration.
+    pub(super) fn record(&mut self, k: u64) -> Result<(), Stop> {
+        let p = self.it.params();
+        let planets = p.planets;
+        let backlash = self.case.params.design.planetary.backlash;
+        self.stats.limited_steps = self.it.limited_steps();
+        let e = self.it.eval();
+        let meshes = e.sp[..planets].iter().chain(&e.pr[..planets]);
+        if meshes
+            .map(|m| m.compression.f64())
+            .any(|d| diverges(d, backlash, self.case.max_compression))
+        {
+            return Err(Stop {
+                fate: Fate::Diverged { step: k as i64 },
+                reason: None,
+                fatigue: false,
+            });
+        }
+        let row = self.case.record_every.is_some_and(|r| k.is_multiple_of(r));
+        let o = observe(p, e, self.it.time(), row);
+        self.stats.record(k as i64, &o, &e.sp[..planets], &e.pr[..planets]);
+        if let Some(f) = self.fatigue.as_mut() {
+            f.record(k as i64, &o, &e.sp[..planets], &e.pr[..planets]);
+        }
+        if row {
+            self.series.push(&o);
+        }
+        match self.stats.stall_step {
+            Some(step) => Err(Stop {
+                fate: Fate::Stalled { step },
+                reason: None,
+                fatigue: true,
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// The case's output at `stop`; the run is left empty.
+    pub(super) fn end(&mut self, stop: Stop) -> SeriesOutput {
+        let p = self.it.params();
+        let fatigue = self.fatigue.take().filter(|_| stop.fatigue);
+        SeriesOutput {
+            fate: stop.fate,
+            series: std::mem::replace(&mut self.series, TimeSeries::new(p.planets, p.motor.has_currents)),
+            stats: self.stats.finish(),
+            fatigue: fatigue.map(|f| f.finish(p.dt)),
+            reason: stop.reason,
+        }
     }
 }
 
@@ -107,4 +188,29 @@ pub fn integrate_instance<T: Real>(
     let case = how.case(params, record_every);
     let out = integrate_series::<T>(&case, &mut |_| {});
     (InstanceResult::of_series(&case.params, how, &out), Some(out))
+}
+
+/// Integrates the instances `inputs` to their results, `width` cases at a time in lanes
+/// ([`super::lanes::integrate_cases`]): the same results as [`integrate_instance`] of each.
+pub fn integrate_instances(inputs: &[InstanceInputs], how: &Integration, width: usize) -> Vec<InstanceResult> {
+    let params: Vec<Params<f64>> = inputs.iter().map(|x| how.params(x)).collect();
+    let lacking: Vec<bool> = params.iter().map(|p| how.lacks_steady_state(p)).collect();
+    let mut results: Vec<Option<InstanceResult>> = params
+        .iter()
+        .zip(&lacking)
+        .map(|(p, &lacks)| lacks.then(|| InstanceResult::no_steady_state(p, how)))
+        .collect();
+    let cases: Vec<SeriesCase> = params
+        .into_iter()
+        .zip(&lacking)
+        .filter(|(_, &lacks)| !lacks)
+        .map(|(p, _)| how.case(p, None))
+        .collect();
+    let (outputs, _) = super::lanes::integrate_cases(&cases, width);
+    let mut done = cases.iter().zip(&outputs);
+    for r in results.iter_mut().filter(|r| r.is_none()) {
+        let (case, out) = done.next().expect("one output per case");
+        *r = Some(InstanceResult::of_series(&case.params, how, out));
+    }
+    results.into_iter().flatten().collect()
 }

@@ -168,7 +168,7 @@ fn rk4_sub<T: Real>(
 
 /// The state after a sub-step: `end` with the phase renormalised (MODEL.md §6).
 #[inline]
-fn renormalised<T: Real>(s: &State<T>, end: &[T; MAX_DIM], increment: T) -> State<T> {
+pub(super) fn renormalised<T: Real>(s: &State<T>, end: &[T; MAX_DIM], increment: T) -> State<T> {
     let mut next = *s;
     next.y = *end;
     next.y[PHI] = s.y[PHI];
