@@ -177,8 +177,8 @@ fn only_instances_of_one_structure_share_a_vector() {
 
 #[test]
 fn backlash_and_tip_relief_in_lanes_keep_their_scalar_bits() {
-    // Backlash larger than the errors with a reversing load brings back-flank contact and
-    // separations; tip relief brings the relief ramps.
+    // Tip relief brings the relief ramps; a small backlash, the speed exponent and the pick
+    // ripple their branches and terms.
     let mut d = common::baseline_design();
     d.planetary.backlash = Some(2e-6);
     d.planetary.tip_relief = 0.2;
@@ -194,6 +194,32 @@ fn backlash_and_tip_relief_in_lanes_keep_their_scalar_bits() {
         .collect();
     let taken = assert_scalar_bits(&group, 4);
     assert!(taken.common > 0, "{taken:?}");
+    // The load reversed to −0.5·M0 for 20 ms drives the teeth across a 1 mm backlash onto
+    // their back flanks (as in tests/instance_fates.rs): back contact held in lanes.
+    let group: Vec<SeriesCase> = [0.8e-3, 1e-3, 1.2e-3]
+        .iter()
+        .map(|&b| {
+            let mut d = common::baseline_design();
+            d.planetary.backlash = Some(b);
+            d.load.pulse = vec![drumdrive::model::design::PulseDesign {
+                t: 0.002,
+                w: 0.02,
+                a: -1.5,
+                tau: 0.0,
+            }];
+            case(&d, 8000, 0, 3e-4, true)
+        })
+        .collect();
+    let taken = assert_scalar_bits(&group, 4);
+    assert!(taken.common > 0, "{taken:?}");
+    let least = group.iter().map(|c| {
+        let out = integrate_series::<f64>(c, &mut |_| {});
+        (out.fate, out.stats.separations_sp)
+    });
+    for (fate, separations) in least {
+        assert_eq!(fate, Fate::Completed);
+        assert!(separations > 0);
+    }
 }
 
 #[test]

@@ -16,7 +16,7 @@
 //! while here the width is the backend's choice at run time (`backends::cpu::lanes`) and the
 //! instruction set is picked per width by `#[target_feature]` functions there.
 
-use std::ops::{Add, Div, Mul, Neg, Sub};
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 /// W f64 values, one per instance.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,6 +60,24 @@ impl<const W: usize> Wide<W> {
         self.test(o, |a, b| a > b)
     }
 
+    /// `self ≥ o` lane by lane.
+    #[inline(always)]
+    pub fn ge(self, o: Self) -> Mask<W> {
+        self.test(o, |a, b| a >= b)
+    }
+
+    /// `self < o` lane by lane.
+    #[inline(always)]
+    pub fn lt(self, o: Self) -> Mask<W> {
+        self.test(o, |a, b| a < b)
+    }
+
+    /// `self ≤ o` lane by lane.
+    #[inline(always)]
+    pub fn le(self, o: Self) -> Mask<W> {
+        self.test(o, |a, b| a <= b)
+    }
+
     /// Whether every lane is finite.
     #[inline(always)]
     pub fn all_finite(&self) -> bool {
@@ -100,6 +118,30 @@ impl<const W: usize> Mask<W> {
     #[inline(always)]
     pub fn lane(&self, l: usize) -> bool {
         self.0[l] != 0
+    }
+}
+
+impl<const W: usize> BitOr for Mask<W> {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, o: Self) -> Self {
+        Mask(std::array::from_fn(|l| self.0[l] | o.0[l]))
+    }
+}
+
+impl<const W: usize> BitAnd for Mask<W> {
+    type Output = Self;
+    #[inline(always)]
+    fn bitand(self, o: Self) -> Self {
+        Mask(std::array::from_fn(|l| self.0[l] & o.0[l]))
+    }
+}
+
+impl<const W: usize> Not for Mask<W> {
+    type Output = Self;
+    #[inline(always)]
+    fn not(self) -> Self {
+        Mask(self.0.map(|m| !m))
     }
 }
 
@@ -219,5 +261,18 @@ mod tests {
             [-1.5_f64, -0.0, f64::NEG_INFINITY, 3.0].map(f64::to_bits)
         );
         assert_eq!(a.gt(b), Mask([0, 0, !0, !0]));
+        assert_eq!(a.ge(b), Mask([0, !0, !0, !0]));
+        assert_eq!(a.lt(b), Mask([!0, 0, 0, 0]));
+        assert_eq!(a.le(b), Mask([!0, !0, 0, 0]));
+        let (x, y) = (Mask([0, 0, !0, !0]), Mask([0, !0, 0, !0]));
+        assert_eq!(
+            ((x | y).0, (x & y).0, (!x).0),
+            ([0, !0, !0, !0], [0, 0, 0, !0], [!0, !0, 0, 0])
+        );
+        let nan = Wide([f64::NAN; 4]);
+        assert_eq!(
+            (nan.gt(b), nan.ge(b), nan.lt(b), nan.le(b)),
+            (Mask([0; 4]), Mask([0; 4]), Mask([0; 4]), Mask([0; 4]))
+        );
     }
 }

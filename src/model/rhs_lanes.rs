@@ -38,6 +38,8 @@ pub struct LaneMeshLaw<const W: usize> {
     pub pairs: usize,
     /// Tip relief is on (in every lane).
     pub has_relief: bool,
+    /// Backlash is on (in every lane).
+    pub has_backlash: bool,
 }
 
 /// The drum load constants of [`super::params::LoadLaw`], lane by lane.
@@ -120,6 +122,7 @@ impl<const W: usize> LaneParams<W> {
             b: gather(ps, |p| f(p).backlash.unwrap_or(0.0)),
             pairs: f(p0).pairs,
             has_relief: f(p0).relief > 0.0,
+            has_backlash: f(p0).backlash.is_some(),
         };
         Some(LaneParams {
             planets: p0.planets,
@@ -195,9 +198,15 @@ pub struct HeldMesh<const W: usize> {
     /// Relief ramp rising `ξ/ξr` (`Some(true)` in the scalar code), falling `(1 − ξ)/ξr`.
     pub rising: [Mask<W>; MAX_PAIRS],
     pub falling: [Mask<W>; MAX_PAIRS],
-    /// Held side [`side::FRONT`], [`side::BACK`] (any other side carries no force).
+    /// Held side [`side::FRONT`], [`side::BACK`] (the sides that carry a force), and
+    /// [`side::FRONT_CLAMPED`], [`side::BACK_CLAMPED`]; none of the four is [`side::FREE`].
     pub front: [Mask<W>; MAX_PAIRS],
     pub back: [Mask<W>; MAX_PAIRS],
+    pub front_clamped: [Mask<W>; MAX_PAIRS],
+    pub back_clamped: [Mask<W>; MAX_PAIRS],
+    /// The segment `[lo, hi)` of the position's fraction.
+    pub lo: Wide<W>,
+    pub hi: Wide<W>,
     pub teeth: [PairTeeth<W>; MAX_PAIRS],
 }
 
@@ -242,6 +251,10 @@ impl<const W: usize> HeldMesh<W> {
             falling: none,
             front: none,
             back: none,
+            front_clamped: none,
+            back_clamped: none,
+            lo: Wide::zero(),
+            hi: Wide::zero(),
             teeth: [teeth; MAX_PAIRS],
         }
     }
@@ -256,6 +269,8 @@ impl<const W: usize> HeldMesh<W> {
         branch: &MeshBranch<f64>,
         teeth: (&[ToothError<f64>], &[ToothError<f64>]),
     ) {
+        self.lo.0[l] = branch.lo;
+        self.hi.0[l] = branch.hi;
         let mid = 0.5 * (branch.lo + branch.hi);
         let mut inside = true;
         for j in 0..law.pairs {
@@ -266,6 +281,8 @@ impl<const W: usize> HeldMesh<W> {
             set(&mut self.falling[j], l, inside && ramp == Some(false));
             set(&mut self.front[j], l, branch.sides[j] == side::FRONT);
             set(&mut self.back[j], l, branch.sides[j] == side::BACK);
+            set(&mut self.front_clamped[j], l, branch.sides[j] == side::FRONT_CLAMPED);
+            set(&mut self.back_clamped[j], l, branch.sides[j] == side::BACK_CLAMPED);
             let t1 = teeth.0[tooth_back(branch.teeth.0 as usize, j, teeth.0.len())];
             let t2 = teeth.1[tooth_back(branch.teeth.1 as usize, j, teeth.1.len())];
             let pair = &mut self.teeth[j];
@@ -543,4 +560,27 @@ impl<const W: usize> LaneEval<W> {
             deriv: [zero; MAX_DIM],
         }
     }
+}
+
+/// `mesh::evaluate_on`'s exit tests of a held branch, in lanes: set where mesh `m` has left
+/// `h`, its position's fraction past `[lo, hi)` or a pair in the zone through the contact or
+/// clamp test of its held side (`mesh::side_exits`, whose tests these are, side by side).
+#[inline(always)]
+pub fn leaves_branch<const W: usize>(law: &LaneMeshLaw<W>, h: &HeldMesh<W>, m: &LaneMesh<W>) -> Mask<W> {
+    let zero = Wide::zero();
+    let backlash = Mask::from_fn(|_| law.has_backlash);
+    let mut left = m.frac.ge(h.hi) | m.frac.lt(h.lo);
+    for j in 0..law.pairs {
+        let q = &m.pairs[j];
+        let db = q.d + law.b;
+        let (front_contact, back_contact) = (q.d.le(zero), db.ge(zero));
+        let free = !(h.front[j] | h.front_clamped[j] | h.back[j] | h.back_clamped[j]);
+        let pair = (h.front[j] & (front_contact | q.front.le(zero)))
+            | (h.front_clamped[j] & (front_contact | q.front.gt(zero)))
+            | (h.back[j] & (back_contact | q.back.ge(zero)))
+            | (h.back_clamped[j] & (back_contact | q.back.lt(zero)))
+            | (free & (q.d.gt(zero) | (backlash & db.lt(zero))));
+        left = left | (h.zone[j] & pair);
+    }
+    left
 }

@@ -23,13 +23,13 @@ use super::run::{integrate_series, Run, Stop};
 use super::step::renormalised;
 use crate::integration::{SeriesCase, SeriesOutput};
 use crate::model::branches::{Branches, Exits};
-use crate::model::lanes::Wide;
+use crate::model::lanes::{Mask, Wide};
 use crate::model::load::StageTime;
-use crate::model::mesh::{side_exits, MeshBranch, MeshState};
+use crate::model::mesh::MeshState;
 use crate::model::params::Params;
 use crate::model::planetary::MAX_PLANETS;
 use crate::model::rhs::Eval;
-use crate::model::rhs_lanes::{evaluate_held, HeldBranches, HeldMesh, LaneEval, LaneMesh, LaneParams};
+use crate::model::rhs_lanes::{evaluate_held, leaves_branch, HeldBranches, HeldMesh, LaneEval, LaneMesh, LaneParams};
 use crate::model::state::{Layout, State, MAX_DIM, PHI};
 
 /// Lane widths the backend computes in: 1 is the scalar code alone.
@@ -171,6 +171,8 @@ struct CommonStep<const W: usize> {
     held: HeldBranches<W>,
     /// Scratch: the evaluation of an inner stage.
     stage: LaneEval<W>,
+    /// The slots whose end has left a held mesh branch.
+    left: Mask<W>,
 }
 
 /// `y + h·k` on the first `dim` components (`step::axpy` in lanes).
@@ -228,6 +230,12 @@ fn common_step<const W: usize>(s: &Slots<'_, W>, n: i64, out: &mut CommonStep<W>
     out.held.at_phase(ps, &branches, &out.ends.map(|x| x.phi_int));
     let y_end: [Wide<W>; MAX_DIM] = std::array::from_fn(|i| Wide::from_fn(|l| out.ends[l].y[i]));
     evaluate_held(s.lanes, &y_end, base_end, &out.held, &mut out.eval);
+    let (e, h) = (&out.eval, &out.held);
+    out.left = Mask([0; W]);
+    for n in 0..s.lanes.planets {
+        out.left =
+            out.left | leaves_branch(&s.lanes.sp, &h.sp[n], &e.sp[n]) | leaves_branch(&s.lanes.pr, &h.pr[n], &e.pr[n]);
+    }
 }
 
 /// Whether lane `l` of `step` is the step the scalar code takes from the same state: the
@@ -245,28 +253,11 @@ fn is_common<const W: usize>(p: &Params<f64>, k1: &Eval<f64>, n: i64, step: &Com
         && !leaves_a_branch(p, &k1.branches, step, l)
 }
 
-/// Whether lane `l`'s end evaluation has left a held branch: `mesh::evaluate_on`'s position
-/// and contact tests and `rhs::drum_load`'s floor test, lane by lane.
+/// Whether lane `l`'s end evaluation has left a held branch: a mesh's ([`leaves_branch`],
+/// found in lanes by [`common_step`]) or `rhs::drum_load`'s floor.
 fn leaves_a_branch<const W: usize>(p: &Params<f64>, b: &Branches<f64>, step: &CommonStep<W>, l: usize) -> bool {
-    let (e, held) = (&step.eval, &step.held);
-    let mesh_left =
-        |law: &crate::model::mesh::MeshLaw<f64>, branch: &MeshBranch<f64>, m: &LaneMesh<W>, h: &HeldMesh<W>| {
-            let frac = m.frac.0[l];
-            let (has_b, backlash) = (law.backlash.is_some(), law.backlash.unwrap_or(0.0));
-            frac >= branch.hi
-                || frac < branch.lo
-                || (0..law.pairs).filter(|&j| h.zone[j].lane(l)).any(|j| {
-                    let q = &m.pairs[j];
-                    let [contact, clamp] =
-                        side_exits(branch.sides[j], q.d.0[l], q.front.0[l], q.back.0[l], has_b, backlash);
-                    contact.1 || clamp.1
-                })
-        };
-    let floor_left = p.load_law.beta != 0.0 && b.floor != (e.omega_d.0[l] < p.load_law.omega_floor);
-    floor_left
-        || (0..p.planets).any(|n| {
-            mesh_left(&p.sp, &b.sp[n], &e.sp[n], &held.sp[n]) || mesh_left(&p.pr, &b.pr[n], &e.pr[n], &held.pr[n])
-        })
+    let floor_left = p.load_law.beta != 0.0 && b.floor != (step.eval.omega_d.0[l] < p.load_law.omega_floor);
+    floor_left || step.left.lane(l)
 }
 
 /// Lane `l` of a mesh evaluated in lanes, as `mesh::evaluate_on` returns it held.
@@ -332,6 +323,7 @@ fn integrate_group<const W: usize>(cases: &[SeriesCase], isa: Isa, taken: &mut L
         eval: LaneEval::zero(),
         stage: LaneEval::zero(),
         held: HeldBranches::empty(),
+        left: Mask([0; W]),
     };
     for k in 0..=steps {
         if k > 0 {
