@@ -78,10 +78,10 @@ impl<const W: usize> Wide<W> {
         self.test(o, |a, b| a <= b)
     }
 
-    /// Whether every lane is finite.
+    /// Set where the lane is finite.
     #[inline(always)]
-    pub fn all_finite(&self) -> bool {
-        self.0.iter().all(|v| v.is_finite())
+    pub fn finite(self) -> Mask<W> {
+        Mask::from_fn(|l| self.0[l].is_finite())
     }
 
     /// The bits of lane `l`, as `u64`.
@@ -261,6 +261,10 @@ mod tests {
             [-1.5_f64, -0.0, f64::NEG_INFINITY, 3.0].map(f64::to_bits)
         );
         assert_eq!(a.gt(b), Mask([0, 0, !0, !0]));
+        assert_eq!(
+            Wide([1.0, f64::NAN, f64::INFINITY, -0.0]).finite(),
+            Mask([!0, 0, 0, !0])
+        );
         assert_eq!(a.ge(b), Mask([0, !0, !0, !0]));
         assert_eq!(a.lt(b), Mask([!0, 0, 0, 0]));
         assert_eq!(a.le(b), Mask([!0, !0, 0, 0]));

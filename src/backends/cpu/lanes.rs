@@ -173,6 +173,8 @@ struct CommonStep<const W: usize> {
     stage: LaneEval<W>,
     /// The slots whose end has left a held mesh branch.
     left: Mask<W>,
+    /// The slots whose end vector and derivative are finite.
+    finite: Mask<W>,
 }
 
 /// `y + h·k` on the first `dim` components (`step::axpy` in lanes).
@@ -223,6 +225,8 @@ fn common_step<const W: usize>(s: &Slots<'_, W>, n: i64, out: &mut CommonStep<W>
         *v = *v + increment(i);
     }
     let phase = increment(PHI);
+    let finite = |v: &[Wide<W>; MAX_DIM]| v[..dim].iter().fold(Mask([!0; W]), |m, x| m & x.finite());
+    out.finite = finite(&y_end);
     for l in 0..W {
         out.y1[l] = std::array::from_fn(|i| y_end[i].0[l]);
         out.ends[l] = renormalised(s.states[l], &out.y1[l], phase.0[l]);
@@ -230,6 +234,7 @@ fn common_step<const W: usize>(s: &Slots<'_, W>, n: i64, out: &mut CommonStep<W>
     out.held.at_phase(ps, &branches, &out.ends.map(|x| x.phi_int));
     let y_end: [Wide<W>; MAX_DIM] = std::array::from_fn(|i| Wide::from_fn(|l| out.ends[l].y[i]));
     evaluate_held(s.lanes, &y_end, base_end, &out.held, &mut out.eval);
+    out.finite = out.finite & finite(&out.eval.deriv);
     let (e, h) = (&out.eval, &out.held);
     out.left = Mask([0; W]);
     for n in 0..s.lanes.planets {
@@ -243,13 +248,10 @@ fn common_step<const W: usize>(s: &Slots<'_, W>, n: i64, out: &mut CommonStep<W>
 /// leaves no held branch and is finite, and no pulse changes its piece at the grid point
 /// (where `step::advance` evaluates the next first stage anew).
 fn is_common<const W: usize>(p: &Params<f64>, k1: &Eval<f64>, n: i64, step: &CommonStep<W>, l: usize) -> bool {
-    let dim = Layout { planets: p.planets }.dim();
-    let e = &step.eval;
     p.load.next_corner(n, 0.0) == 1.0
         && k1.outside_table.is_none()
         && p.load.same_pieces_across(n, 0.5, 0.5 * p.load.next_corner(n + 1, 0.0))
-        && step.y1[l][..dim].iter().all(|v| v.is_finite())
-        && e.deriv[..dim].iter().all(|v| v.0[l].is_finite())
+        && step.finite.lane(l)
         && !leaves_a_branch(p, &k1.branches, step, l)
 }
 
@@ -324,6 +326,7 @@ fn integrate_group<const W: usize>(cases: &[SeriesCase], isa: Isa, taken: &mut L
         stage: LaneEval::zero(),
         held: HeldBranches::empty(),
         left: Mask([0; W]),
+        finite: Mask([0; W]),
     };
     for k in 0..=steps {
         if k > 0 {
