@@ -11,8 +11,10 @@
 //! 0.1 s): statistics and rainflow count its states; engagements are tracked from state 0
 //! and count when they end inside it.
 //!
-//! - CPU: `run_instance::<f64>` over all instances with rayon (as the study engine runs it),
-//!   and on one thread over the first [`SINGLE_THREAD`] instances;
+//! - CPU: `CpuBackend::integrate_batch` over all instances (as the study engine runs it: rayon
+//!   over groups of instances in vector lanes, `backends::cpu::lanes`), and
+//!   `run::integrate_instances` in the same lanes on one thread over the first
+//!   [`SINGLE_THREAD`] instances;
 //! - GPU: `GpuStudyRunner::run_chunk` over all instances in f32, and in f64 where the
 //!   adapter has `SHADER_F64`, end to end (packing, upload, dispatches, read-backs,
 //!   conversion, the host's end of the window). Shader compilation and a first small
@@ -38,9 +40,12 @@
 mod common;
 
 use common::{open_adapter, paper_instances};
-use drumdrive::backends::cpu::run::integrate_instance;
+use drumdrive::backends::cpu::lanes::default_width;
+use drumdrive::backends::cpu::run::integrate_instances;
+use drumdrive::backends::cpu::CpuBackend;
 use drumdrive::backends::gpu::budget::LoopBounds;
 use drumdrive::backends::gpu::{GpuStudyRunner, Precision, Tuning};
+use drumdrive::backends::Backend;
 use drumdrive::fatigue::flanks::ToothGroup;
 use drumdrive::fatigue::levels::Levels;
 use drumdrive::fatigue::record::{FatigueConfig, InstanceSpectra, ShaftsSn};
@@ -50,7 +55,6 @@ use drumdrive::integration::InstanceInputs;
 use drumdrive::integration::{Fate, InstanceResult, Integration};
 use drumdrive::model::initial::Start;
 use drumdrive::stats::window::Window;
-use rayon::prelude::*;
 use std::time::Instant;
 
 /// RK4 step, s.
@@ -287,30 +291,30 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|---|---|---|");
 
-    // CPU, rayon over all instances.
+    // CPU, the backend's batch (rayon over groups in lanes) over all instances.
     let cpu_run = |inputs: &[InstanceInputs], fatigue: bool| -> Vec<InstanceResult> {
-        let h = how(fatigue);
-        inputs
-            .par_iter()
-            .map(|i| integrate_instance::<f64>(i, &h, None).0)
-            .collect()
+        CpuBackend.integrate_batch(inputs, &how(fatigue)).unwrap().results
     };
     let (t0, t1, without, with) = pair(cpu_repeats, |f| cpu_run(&inputs, f));
     check("CPU", &without, &with);
     let cpu = cpu_counts(&with);
     check_counts("CPU", count, cpu);
-    row("CPU f64 (rayon)", count, steps, t0, t1, Some(cpu));
+    row("CPU f64 (rayon, lanes)", count, steps, t0, t1, Some(cpu));
 
-    // CPU, one thread over the first instances.
+    // CPU, one thread over the first instances, in the backend's lanes.
     let few = &inputs[..SINGLE_THREAD.min(count)];
     let (t0, t1, without, with) = pair(cpu_repeats, |fatigue| {
-        let h = how(fatigue);
-        few.iter()
-            .map(|i| integrate_instance::<f64>(i, &h, None).0)
-            .collect::<Vec<_>>()
+        integrate_instances(few, &how(fatigue), default_width())
     });
     check("CPU 1 thread", &without, &with);
-    row("CPU f64 (1 thread)", few.len(), steps, t0, t1, Some(cpu_counts(&with)));
+    row(
+        "CPU f64 (1 thread, lanes)",
+        few.len(),
+        steps,
+        t0,
+        t1,
+        Some(cpu_counts(&with)),
+    );
 
     let Some(ctx) = &ctx else { return };
     let mut runners = vec![(
