@@ -292,3 +292,32 @@ fn study_instances_in_lanes_are_the_instances_alone() {
         .collect();
     assert_eq!(in_lanes, alone);
 }
+
+#[test]
+fn a_lane_width_that_is_not_one_refuses_to_start() {
+    // A mistyped `DRUMDRIVE_CPU_LANES` must not fall back to the CPU's width unnoticed: the
+    // study stops before it writes anything, naming the value and the allowed widths.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("study");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_drumdrive"))
+        .args([
+            "study",
+            "scenarios/seam-inclusions.toml",
+            "--instances",
+            "2",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out)
+        .env("DRUMDRIVE_CPU_LANES", "3")
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("DRUMDRIVE_CPU_LANES = \"3\" is not a lane width; allowed: 1, 2, 4 or 8"),
+        "{stderr}"
+    );
+    assert!(!out.join("instances").exists());
+}

@@ -100,7 +100,10 @@ pub fn select(choice: &BackendChoice) -> Result<Box<dyn Backend>, BackendError> 
             Some(Precision::F32) => Err(BackendError::Unavailable(
                 "--precision f32 is for the GPU backend; the CPU reference runs f64".into(),
             )),
-            _ => Ok(Box::new(cpu::CpuBackend)),
+            _ => {
+                cpu::lanes::width_from_env().map_err(BackendError::Unavailable)?;
+                Ok(Box::new(cpu::CpuBackend))
+            }
         }
     };
     match choice.kind {

@@ -53,6 +53,9 @@ pub fn validate_on(
         Ok(p) => p,
         Err(e) => return fail(&e, 1),
     };
+    if let Err(message) = crate::backends::cpu::lanes::width_from_env() {
+        return fail(&message, 2);
+    }
     let work = Work {
         label: "validate (the CPU, then the GPU)",
         unit: "instances",

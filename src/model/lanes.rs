@@ -84,7 +84,7 @@ impl<const W: usize> Wide<W> {
         Mask::from_fn(|l| self.0[l].is_finite())
     }
 
-    /// The bits of lane `l`, as `u64`.
+    /// The bits of every lane, as `u64`.
     #[inline(always)]
     fn bits(self) -> [u64; W] {
         self.0.map(f64::to_bits)

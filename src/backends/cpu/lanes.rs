@@ -3,7 +3,7 @@
 //!
 //! Vector form of [`super::step`]'s common path. A step of the seam study is, 99.6–99.9 %
 //! of the time, one held sub-step over the whole step that leaves no branch and meets no
-//! pulse corner (benches/RESULTS-cpu.md, 2026-12-22). [`common_step`] computes that step for
+//! pulse corner (benches/RESULTS-cpu.md, 2026-12-22). `common_step` computes that step for
 //! every lane: the three inner RK4 stages and the end evaluation by
 //! [`crate::model::rhs_lanes::evaluate_held`], the renormalised end state lane by lane. A lane
 //! whose step was not the common one (a pulse corner within the step, a held branch left at
@@ -106,13 +106,30 @@ fn common_step_avx2<const W: usize>(s: &Slots<'_, W>, n: i64, out: &mut CommonSt
     common_step(s, n, out)
 }
 
-/// The lane width `drumdrive` uses unless told otherwise: `DRUMDRIVE_CPU_LANES` (one of
-/// [`WIDTHS`]), else [`Isa::register_lanes`] of the CPU.
+/// The lane width `DRUMDRIVE_CPU_LANES` asks for: `None` where it is unset, an error naming
+/// the value and the allowed ones where it is not one of [`WIDTHS`]. The backend refuses to
+/// start on the error (`backends::select`), so a mistyped width is never silently replaced.
+pub fn width_from_env() -> Result<Option<usize>, String> {
+    let Ok(value) = std::env::var("DRUMDRIVE_CPU_LANES") else {
+        return Ok(None);
+    };
+    match value.trim().parse::<usize>() {
+        Ok(w) if WIDTHS.contains(&w) => Ok(Some(w)),
+        _ => Err(format!(
+            "DRUMDRIVE_CPU_LANES = {value:?} is not a lane width; allowed: 1, 2, 4 or 8 \
+             (1 is the scalar code alone), or unset for this CPU's {} ({})",
+            Isa::detect().register_lanes(),
+            Isa::detect().name()
+        )),
+    }
+}
+
+/// The lane width `drumdrive` uses: [`width_from_env`] where it names one, else
+/// [`Isa::register_lanes`] of the CPU.
 pub fn default_width() -> usize {
-    std::env::var("DRUMDRIVE_CPU_LANES")
+    width_from_env()
         .ok()
-        .and_then(|v| v.trim().parse().ok())
-        .filter(|w| WIDTHS.contains(w))
+        .flatten()
         .unwrap_or_else(|| Isa::detect().register_lanes())
 }
 
