@@ -4,6 +4,8 @@
 //! - [`motor`], [`mesh`], [`planetary`], [`load`], [`teeth`]: the parts (§1, §2, §3, §5);
 //! - [`params`]: everything derived once per instance, in the integration precision;
 //! - [`state`], [`rhs`], [`initial`]: what the integrator carries and its right-hand side (§6);
+//! - [`equations`]: the right-hand side's branch-free equations, written once for scalars and
+//!   lanes;
 //! - [`branches`], [`dense`]: the held branches of the piecewise right-hand side, and the
 //!   cubic Hermite interpolant of the state over a (sub-)step (§10, issue 11);
 //! - [`lanes`], [`rhs_lanes`]: W instances side by side in vector lanes, and the held
@@ -14,6 +16,7 @@ pub mod branches;
 pub mod dense;
 pub mod design;
 pub mod energy;
+pub mod equations;
 pub mod initial;
 pub mod lanes;
 pub mod load;

@@ -5,6 +5,7 @@
 //! per-step laws ([`SteadyLaw`], [`DqLaw`]) are generic over [`Real`].
 
 use super::design::{MotorDesign, MotorModel};
+use super::equations::Number;
 use super::real::Real;
 use nalgebra::Complex;
 
@@ -190,17 +191,18 @@ pub struct DqLaw<T> {
 pub type Fluxes<T> = [T; 4];
 
 /// Stator currents `(isd, isq)` from the fluxes, A: `is = (Lr·ψs − Lm·ψr)/D`.
-#[inline]
-pub fn stator_currents<T: Real>(law: &DqLaw<T>, psi: &Fluxes<T>) -> (T, T) {
+#[inline(always)]
+pub fn stator_currents<T: Number>(law: &DqLaw<T>, psi: &Fluxes<T>) -> (T, T) {
     (
         law.lr_d * psi[0] - law.lm_d * psi[2],
         law.lr_d * psi[1] - law.lm_d * psi[3],
     )
 }
 
-impl<T: Real> DqLaw<T> {
-    /// Flux derivatives and electromagnetic torque at motor speed `omega_m` (MODEL.md §1b).
-    #[inline]
+impl<T: Number> DqLaw<T> {
+    /// Flux derivatives, Wb/s, and electromagnetic torque, N·m, at motor speed `omega_m`,
+    /// rad/s (MODEL.md §1b); in scalars by `rhs.rs`, in lanes by `rhs_lanes.rs`.
+    #[inline(always)]
     pub fn derivatives(&self, psi: &Fluxes<T>, omega_m: T) -> (Fluxes<T>, T) {
         let (isd, isq) = stator_currents(self, psi);
         let ird = self.ls_d * psi[2] - self.lm_d * psi[0];
@@ -212,7 +214,7 @@ impl<T: Real> DqLaw<T> {
             -self.rr * ird + slip_w * psi[3],
             -self.rr * irq - slip_w * psi[2],
         ];
-        let torque = T::of(1.5) * self.p * (psi[0] * isq - psi[1] * isd);
+        let torque = T::constant(1.5) * self.p * (psi[0] * isq - psi[1] * isd);
         (d, torque)
     }
 }

@@ -14,13 +14,14 @@
 //! - [`Real::pow`], the `libm` crate's pure-Rust port of musl's `pow`, which gives the same
 //!   bits on every platform and is called lane by lane where instances share a vector.
 
+use super::equations::Number;
 use num_traits::{Float, FloatConst};
 use std::fmt::Debug;
 use std::ops::{AddAssign, MulAssign, SubAssign};
 
 /// `f32` or `f64`.
 pub trait Real:
-    Float + FloatConst + AddAssign + SubAssign + MulAssign + Debug + Default + Send + Sync + 'static
+    Number + Float + FloatConst + AddAssign + SubAssign + MulAssign + Debug + Default + Send + Sync + 'static
 {
     /// Rounds an `f64` to this type.
     fn of(x: f64) -> Self;

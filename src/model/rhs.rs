@@ -11,13 +11,14 @@
 //! the state has left ([`Exits`]).
 
 use super::branches::{Branches, Exits};
+use super::equations::{motor_speed, shaft_torques, write_accelerations, Torques};
 use super::load::StageTime;
 use super::mesh::{evaluate_on as mesh, Hold, MeshBranch, MeshPosition, MeshState, ToothError};
 use super::motor::{stator_currents, MotorLaw, OutsideTable};
 use super::params::Params;
 use super::planetary::MAX_PLANETS;
 use super::real::{sin_cos_turns, Real, INV_TWO_PI};
-use super::state::{Layout, State, MAX_DIM, OMEGA_C, PHI, QD, QM, QP, QR, QS};
+use super::state::{Layout, State, MAX_DIM, OMEGA_C, PHI, QD, QP, QR, QS};
 
 /// Forces, torques and the state derivative at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -151,17 +152,14 @@ fn evaluation<T: Real>(
 ) -> Eval<T> {
     let m = &p.mech;
     let lay = Layout { planets: p.planets };
-    let q = |j: usize| y[lay.q(j)];
     let qd = |j: usize| y[lay.qdot(j)];
     let omega_c = y[OMEGA_C];
 
-    // Shafts (MODEL.md §4, §6): sun twist qm/imp − qs, drum twist −qd.
-    let sun_torque = m.k_mpe * (q(QM) / m.i_mp - q(QS)) + m.c_mpe * (qd(QM) / m.i_mp - qd(QS));
-    let carrier_torque = -(m.k_pd * q(QD) + m.c_pd * qd(QD));
+    // Shafts (MODEL.md §4, §6).
+    let (sun_torque, carrier_torque) = shaft_torques(m, lay, y);
 
     // Motor (MODEL.md §1).
-    let omega_m = m.km * omega_c + qd(QM);
-    let slip = (p.motor.omega_s - omega_m) / p.motor.omega_s;
+    let (omega_m, slip) = motor_speed(m, lay, y, p.motor.omega_s);
     let mut deriv = [T::zero(); MAX_DIM];
     let mut branches = held.copied().unwrap_or_else(Branches::new);
     let mut exits = Exits::default();
@@ -204,24 +202,16 @@ fn evaluation<T: Real>(
     exits.floor = floor_left;
 
     // Absolute torques and accelerations (MODEL.md §3, §4), then q̈ = α − K·αc (§6).
-    let alpha_c = (m.rc_cos * (sum_e + sum_i) - carrier_torque) / m.j_carrier;
-    let alpha_m = (motor_torque - sun_torque / m.i_mp) / m.j_mpe;
-    let alpha_s = (sun_torque - m.rbs * sum_e) / m.j_s;
-    let alpha_r = (-m.rbr * sum_i - m.k_ring * q(QR) - m.c_ring * qd(QR)) / m.j_r;
-    let alpha_d = (carrier_torque - drum_load) / m.j_d;
-
-    deriv[PHI] = m.zr_2pi * omega_c;
-    deriv[OMEGA_C] = alpha_c;
-    for j in 0..lay.nq() {
-        deriv[lay.q(j)] = qd(j);
-    }
-    deriv[lay.qdot(QM)] = alpha_m - m.km * alpha_c;
-    deriv[lay.qdot(QS)] = alpha_s - m.ks * alpha_c;
-    deriv[lay.qdot(QR)] = alpha_r;
-    deriv[lay.qdot(QD)] = alpha_d - alpha_c;
-    for n in 0..p.planets {
-        deriv[lay.qdot(QP + n)] = planet_torque[n] / m.j_p - m.kp * alpha_c;
-    }
+    let torques = Torques {
+        motor: motor_torque,
+        sun: sun_torque,
+        carrier: carrier_torque,
+        drum_load,
+        sum_e,
+        sum_i,
+        planet: planet_torque,
+    };
+    write_accelerations(m, lay, y, &torques, &mut deriv);
 
     Eval {
         omega_m,

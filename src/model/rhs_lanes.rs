@@ -2,9 +2,11 @@
 //! evaluation of a sub-step's stages on branches held from its start, which is 99.6–99.9 %
 //! of the work of a study (benches/RESULTS-cpu.md, 2026-12-22).
 //!
-//! Vector twin of `rhs.rs`, read side by side: each expression is the scalar one term by term,
-//! in [`Wide`] lanes, so lane `l` has the bits of the scalar evaluation of instance `l`
-//! (`tests/lanes.rs`). What the scalar code decides by branching on a held branch (the pairs
+//! Vector twin of `rhs.rs`, read side by side. The branch-free equations (shafts, motor,
+//! accelerations) are the same functions in both, generic over
+//! [`super::equations::Number`]; the rest (the meshes on held branches, the drum load) is
+//! the scalar expression term by term in [`Wide`] lanes. So lane `l` has the bits of the
+//! scalar evaluation of instance `l` (`tests/lanes.rs`). What the scalar code decides by branching on a held branch (the pairs
 //! in the zone, their relief ramps and contact sides, the load's floor) is a [`Mask`] fixed
 //! for the sub-step ([`HeldBranches`]); what it looks up (the teeth in mesh) is gathered once
 //! per sub-step. The scalar code stays the reference: natural evaluations, exits, pulse
@@ -16,13 +18,14 @@
 //! not share a vector ([`LaneParams::new`]).
 
 use super::branches::Branches;
+use super::equations::{motor_speed, shaft_torques, write_accelerations, Torques};
 use super::lanes::{sin_cos_turns, Mask, Wide};
 use super::mesh::{back as tooth_back, side, MeshBranch, MeshLaw, ToothError, MAX_PAIRS};
-use super::motor::{DqLaw, MotorLaw};
+use super::motor::{stator_currents, DqLaw, MotorLaw};
 use super::params::{Mechanics, Params};
 use super::planetary::MAX_PLANETS;
 use super::real::INV_TWO_PI;
-use super::state::{Layout, MAX_DIM, OMEGA_C, PHI, QD, QM, QP, QR, QS};
+use super::state::{Layout, MAX_DIM, OMEGA_C, PHI, QD, QP, QR, QS};
 
 /// What [`MeshLaw`] gives a held evaluation, lane by lane.
 #[derive(Debug, Clone, Copy)]
@@ -433,26 +436,18 @@ pub fn evaluate_held<const W: usize>(
     let zero = Wide::zero();
 
     // Shafts (MODEL.md §4, §6).
-    let sun_torque = m.k_mpe * (q(QM) / m.i_mp - q(QS)) + m.c_mpe * (qd(QM) / m.i_mp - qd(QS));
-    let carrier_torque = -(m.k_pd * q(QD) + m.c_pd * qd(QD));
+    let (sun_torque, carrier_torque) = shaft_torques(m, lay, y);
 
-    // Motor (MODEL.md §1b): `DqLaw::derivatives` and `stator_currents`.
-    let omega_m = m.km * omega_c + qd(QM);
-    let slip = (p.omega_s - omega_m) / p.omega_s;
+    // Motor (MODEL.md §1b).
+    let (omega_m, slip) = motor_speed(m, lay, y, p.omega_s);
     let deriv = &mut out.deriv;
     *deriv = [zero; MAX_DIM];
-    let law = &p.dq;
     let psi = [y[lay.flux(0)], y[lay.flux(1)], y[lay.flux(2)], y[lay.flux(3)]];
-    let isd = law.lr_d * psi[0] - law.lm_d * psi[2];
-    let isq = law.lr_d * psi[1] - law.lm_d * psi[3];
-    let ird = law.ls_d * psi[2] - law.lm_d * psi[0];
-    let irq = law.ls_d * psi[3] - law.lm_d * psi[1];
-    let slip_w = law.omega_e - law.p * omega_m;
-    deriv[lay.flux(0)] = law.u_sd - law.rs * isd + law.omega_e * psi[1];
-    deriv[lay.flux(1)] = -law.rs * isq - law.omega_e * psi[0];
-    deriv[lay.flux(2)] = -law.rr * ird + slip_w * psi[3];
-    deriv[lay.flux(3)] = -law.rr * irq - slip_w * psi[2];
-    let motor_torque = Wide::splat(1.5) * law.p * (psi[0] * isq - psi[1] * isd);
+    let (dpsi, motor_torque) = p.dq.derivatives(&psi, omega_m);
+    for (k, v) in dpsi.iter().enumerate() {
+        deriv[lay.flux(k)] = *v;
+    }
+    let (isd, isq) = stator_currents(&p.dq, &psi);
 
     // Meshes (MODEL.md §2, §3, §6), as `mesh_inputs` forms them.
     let (mut sum_e, mut sum_i) = (zero, zero);
@@ -499,24 +494,16 @@ pub fn evaluate_held<const W: usize>(
     let drum_load = base * speed_factor + ripple;
 
     // Absolute torques and accelerations (MODEL.md §3, §4), then q̈ = α − K·αc (§6).
-    let alpha_c = (m.rc_cos * (sum_e + sum_i) - carrier_torque) / m.j_carrier;
-    let alpha_m = (motor_torque - sun_torque / m.i_mp) / m.j_mpe;
-    let alpha_s = (sun_torque - m.rbs * sum_e) / m.j_s;
-    let alpha_r = (-m.rbr * sum_i - m.k_ring * q(QR) - m.c_ring * qd(QR)) / m.j_r;
-    let alpha_d = (carrier_torque - drum_load) / m.j_d;
-
-    deriv[PHI] = m.zr_2pi * omega_c;
-    deriv[OMEGA_C] = alpha_c;
-    for j in 0..lay.nq() {
-        deriv[lay.q(j)] = qd(j);
-    }
-    deriv[lay.qdot(QM)] = alpha_m - m.km * alpha_c;
-    deriv[lay.qdot(QS)] = alpha_s - m.ks * alpha_c;
-    deriv[lay.qdot(QR)] = alpha_r;
-    deriv[lay.qdot(QD)] = alpha_d - alpha_c;
-    for n in 0..p.planets {
-        deriv[lay.qdot(QP + n)] = planet_torque[n] / m.j_p - m.kp * alpha_c;
-    }
+    let torques = Torques {
+        motor: motor_torque,
+        sun: sun_torque,
+        carrier: carrier_torque,
+        drum_load,
+        sum_e,
+        sum_i,
+        planet: planet_torque,
+    };
+    write_accelerations(m, lay, y, &torques, deriv);
 
     out.omega_m = omega_m;
     out.omega_d = omega_c + qd(QD);
