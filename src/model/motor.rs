@@ -2,7 +2,8 @@
 //! (§1a), the Kloss curve, a measured table, and the dynamic d-q model (§1b).
 //!
 //! The circuit analysis runs in `f64` with complex numbers once per parameter set; the
-//! per-step laws ([`SteadyLaw`], [`DqLaw`]) are generic over [`Real`].
+//! per-step laws ([`SteadyLaw`], [`DqLaw`]) are generic over [`Real`]; the d-q law's
+//! equations over [`Number`], so the CPU lanes compute them too (`rhs_lanes.rs`).
 
 use super::design::{MotorDesign, MotorModel};
 use super::equations::Number;

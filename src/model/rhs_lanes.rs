@@ -6,11 +6,12 @@
 //! accelerations) are the same functions in both, generic over
 //! [`super::equations::Number`]; the rest (the meshes on held branches, the drum load) is
 //! the scalar expression term by term in [`Wide`] lanes. So lane `l` has the bits of the
-//! scalar evaluation of instance `l` (`tests/lanes.rs`). What the scalar code decides by branching on a held branch (the pairs
-//! in the zone, their relief ramps and contact sides, the load's floor) is a [`Mask`] fixed
-//! for the sub-step ([`HeldBranches`]); what it looks up (the teeth in mesh) is gathered once
-//! per sub-step. The scalar code stays the reference: natural evaluations, exits, pulse
-//! corners and every other model form are only there.
+//! scalar evaluation of instance `l` (`tests/lanes.rs`). What the scalar code decides by
+//! branching on a held branch (the pairs in the zone, their relief ramps and contact sides,
+//! the load's floor) is a [`Mask`] fixed for the sub-step ([`HeldBranches`]); what it looks
+//! up (the teeth in mesh) is gathered once per sub-step. The scalar code stays the
+//! reference: natural evaluations, exits, pulse corners and every other model form are only
+//! there.
 //!
 //! In lanes: the d-q motor, fluctuating mesh stiffness with or without tip relief and
 //! backlash, any speed exponent (the power lane by lane through `libm`) and pick ripple.
