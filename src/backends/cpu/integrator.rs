@@ -98,12 +98,7 @@ impl<'a, T: Real> Integrator<'a, T> {
         end: State<T>,
         piece: &mut dyn FnMut(&Piece<T>),
     ) -> Result<(), RunError> {
-        let [first, second] = &self.evals;
-        let (f0, f1) = if self.current == 0 {
-            (first, second)
-        } else {
-            (second, first)
-        };
+        let (f0, f1) = (&self.evals[self.current], &self.evals[1 - self.current]);
         piece(&Piece {
             n: self.n,
             c0: 0.0,

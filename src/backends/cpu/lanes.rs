@@ -115,12 +115,15 @@ pub fn width_from_env() -> Result<Option<usize>, String> {
     };
     match value.trim().parse::<usize>() {
         Ok(w) if WIDTHS.contains(&w) => Ok(Some(w)),
-        _ => Err(format!(
-            "DRUMDRIVE_CPU_LANES = {value:?} is not a lane width; allowed: 1, 2, 4 or 8 \
-             (1 is the scalar code alone), or unset for this CPU's {} ({})",
-            Isa::detect().register_lanes(),
-            Isa::detect().name()
-        )),
+        _ => {
+            let isa = Isa::detect();
+            Err(format!(
+                "DRUMDRIVE_CPU_LANES = {value:?} is not a lane width; allowed: 1, 2, 4 or 8 \
+                 (1 is the scalar code alone), or unset for this CPU's {} ({})",
+                isa.register_lanes(),
+                isa.name()
+            ))
+        }
     }
 }
 
@@ -221,7 +224,8 @@ fn common_step<const W: usize>(s: &Slots<'_, W>, n: i64, out: &mut CommonStep<W>
     out.held.at_phase(ps, &branches, &s.states.map(|x| x.phi_int));
     let y: [Wide<W>; MAX_DIM] = std::array::from_fn(|i| Wide::from_fn(|l| s.states[l].y[i]));
     let k1: [Wide<W>; MAX_DIM] = std::array::from_fn(|i| Wide::from_fn(|l| s.k1[l].deriv[i]));
-    let h = Wide::from_fn(|l| (1.0 - 0.0) * ps[l].dt);
+    // `step::rk4_sub`'s `(c1 − c0)·dt` with c0 = 0, c1 = 1: `dt` exactly.
+    let h = Wide::from_fn(|l| ps[l].dt);
     let half = Wide::splat(0.5) * h;
     let base = |t: StageTime| Wide::from_fn(|l| ps[l].load.m0 * ps[l].load.hardness(t));
     let (mid, end) = (StageTime::new(n, 0.5, 0.5), StageTime::new(n, 1.0, 0.5));

@@ -61,6 +61,23 @@ impl Stop {
     };
 }
 
+/// What a step's result means for the run: where the integrator stopped, how it ends.
+fn stop_of(result: Result<(), RunError>) -> Result<(), Stop> {
+    match result {
+        Ok(()) => Ok(()),
+        Err(RunError::NonFinite { step, .. }) => Err(Stop {
+            fate: Fate::Diverged { step },
+            reason: None,
+            fatigue: false,
+        }),
+        Err(e @ RunError::OutsideTable { step, .. }) => Err(Stop {
+            fate: Fate::OutsideTable { step },
+            reason: Some(e.to_string()),
+            fatigue: false,
+        }),
+    }
+}
+
 /// One case being integrated: its integrator and what observes each step (statistics, crest
 /// search, fatigue, the time series). The scalar loop of [`integrate_series`] and the lane
 /// driver (`super::lanes`) step it the same way: a step, then [`Run::record`].
@@ -93,7 +110,7 @@ impl<'a, T: Real> Run<'a, T> {
         let (crests, stats) = (&mut self.crests, &mut self.stats);
         let p = self.it.params();
         let result = self.it.step(&mut |piece| crests.offer(p, piece, stats));
-        self.stepped(result)
+        stop_of(result)
     }
 
     /// Advances one step by the common step the lane driver computed and wrote to the
@@ -102,23 +119,7 @@ impl<'a, T: Real> Run<'a, T> {
         let (crests, stats) = (&mut self.crests, &mut self.stats);
         let p = self.it.params();
         let result = self.it.accept(y1, end, &mut |piece| crests.offer(p, piece, stats));
-        self.stepped(result)
-    }
-
-    fn stepped(&self, result: Result<(), RunError>) -> Result<(), Stop> {
-        match result {
-            Ok(()) => Ok(()),
-            Err(RunError::NonFinite { step, .. }) => Err(Stop {
-                fate: Fate::Diverged { step },
-                reason: None,
-                fatigue: false,
-            }),
-            Err(e @ RunError::OutsideTable { step, .. }) => Err(Stop {
-                fate: Fate::OutsideTable { step },
-                reason: Some(e.to_string()),
-                fatigue: false,
-            }),
-        }
+        stop_of(result)
     }
 
     /// Observes state `k` (the current one): the divergence bound, the statistics, fatigue and
